@@ -129,3 +129,38 @@ def test_model_surface_points_lie_on_their_link(kind):
     assert own[sel].abs().max() < 1e-4  # within the 0.1 mm nudge of the outer-surface test
     out = model.link_sdf(pose, pts + 2e-3 * nrm)[0].gather(1, model.surface_link[:, None])[:, 0]
     assert (out[sel] > 1.5e-3).all()
+
+
+from tests.hands.hand_cases import all_hand_params  # noqa: E402
+
+
+@pytest.mark.parametrize("hand", all_hand_params())
+def test_bounding_spheres_and_candidate_hand_sdf(hand):
+    """The broad phase of the penetration phase: every point inside a shape lies in that shape's
+    bounding sphere; the candidate hand SDF equals the full one on the points it keeps, and its
+    penetration sum equals the full sum once C covers the points inside bounding spheres."""
+    model = HandModel.load(hand, F64)
+    gen = torch.Generator().manual_seed(7)
+    B = 6
+    q = model.lower + (model.upper - model.lower) * torch.rand(B, model.dof, generator=gen, dtype=torch.float64)
+    pose = model.forward(torch.zeros(B, 3, dtype=torch.float64), torch.eye(3, dtype=torch.float64).expand(B, 3, 3), q)
+    # points around the hand's surface, a third of them inside it
+    surf = model.surface_positions(pose)  # (B, P, 3)
+    pts = surf[0, torch.randint(0, surf.shape[1], (600,), generator=gen)]
+    pts = pts + 0.012 * torch.randn(pts.shape, generator=gen, dtype=torch.float64)
+    shapes = model.shapes
+    sd = shapes.shape_sdf(pose.links, pts)  # (B, G, N)
+    T = pose.links[:, shapes.shape_link]
+    centres = (T[..., :3, :3] @ shapes.bound_center[..., None]).squeeze(-1) + T[..., :3, 3]  # (B, G, 3)
+    dist = (pts[None, None] - centres[:, :, None]).norm(dim=-1)  # (B, G, N)
+    inside = sd < 0
+    assert inside.any()
+    assert torch.all(dist[inside] <= shapes.bound_radius[None, :, None].expand_as(dist)[inside] + 1e-9)
+
+    full = model.hand_sdf(pose, pts)  # (B, N)
+    all_c = model.hand_sdf_candidates(pose, pts, pts.shape[0])
+    assert torch.allclose(all_c.sort(dim=1).values, full.sort(dim=1).values, atol=1e-12)
+    n_near = int((shapes.bound_gap(pose.links, pts) <= 0).sum(1).max())
+    cand = model.hand_sdf_candidates(pose, pts, n_near)
+    assert torch.allclose(torch.relu(-cand).sum(1), torch.relu(-full).sum(1), atol=1e-12)
+    assert n_near < pts.shape[0]  # the broad phase prunes

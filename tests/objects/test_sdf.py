@@ -118,3 +118,35 @@ def test_candidate_distance_matches_trimesh():
     assert err.max() < 5e-4  # where the true closest face has no nearby sample, a neighbour's
     assert (err < 1e-6).mean() > 0.99
     assert np.all(d >= d_ref - 1e-6)  # a distance to some face: never below the true one (trimesh is good to ~1 um)
+
+
+def _grid_sample_query(grid: SDFGrid, points: torch.Tensor) -> torch.Tensor:
+    """The same field through torch's ``grid_sample`` (an independent trilinear implementation)."""
+    import torch.nn.functional as F
+
+    pc = torch.maximum(torch.minimum(points, grid._upper), grid.origin)
+    uvw = (pc - grid.origin) / (grid._upper - grid.origin) * 2 - 1
+    zyx = grid.values.permute(2, 1, 0).contiguous()[None, None]
+    val = F.grid_sample(zyx, uvw.reshape(1, -1, 1, 1, 3), mode="bilinear", padding_mode="border", align_corners=True)
+    d = points - pc
+    sq = (d * d).sum(-1)
+    return val.reshape(points.shape[:-1]) + torch.sqrt(sq.clamp_min(1e-30)) * (sq > 0)
+
+
+def test_trilinear_value_and_gradient_match_grid_sample():
+    """A random non-cubic grid: values agree with grid_sample inside, beyond and exactly on
+    the box corners; gradients inside and beyond (on the faces the two pick different
+    one-sided derivatives); float64 gradcheck passes."""
+    gen = torch.Generator().manual_seed(3)
+    values = torch.randn(7, 9, 11, generator=gen, dtype=torch.float64)
+    grid = SDFGrid(values, torch.tensor([-0.03, -0.04, -0.05], dtype=torch.float64), 0.01)
+    pts = torch.rand(4, 300, 3, generator=gen, dtype=torch.float64) * 0.16 - 0.08
+    corners = torch.stack([grid.origin, grid._upper])[None]  # exactly on the box corners
+    pts = torch.cat([pts, corners.expand(4, -1, -1)], dim=1).requires_grad_(True)
+    ours, ref = grid.query(pts), _grid_sample_query(grid, pts)
+    assert torch.allclose(ours, ref, atol=1e-12)
+    (g_ours,) = torch.autograd.grad(ours.sum(), pts)
+    (g_ref,) = torch.autograd.grad(_grid_sample_query(grid, pts).sum(), pts)
+    assert torch.allclose(g_ours[:, :300], g_ref[:, :300], atol=1e-9)
+    probe = (torch.rand(20, 3, generator=gen, dtype=torch.float64) * 0.05 - 0.025).requires_grad_(True)
+    assert torch.autograd.gradcheck(grid.query, (probe,))

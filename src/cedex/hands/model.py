@@ -30,7 +30,8 @@ class SurfacePoints:
     """Points on the hand's surface in their links' frames, sorted by link.
 
     local, normals: (P, 3); link, part: (P,) link and robot part of each point;
-    segments: the (link, start, end) runs used to transform them.
+    segments: the (link, start, end) runs used to transform them; index: (P,) positions
+    in the full surface set for a subset (None for the full set itself).
     """
 
     local: torch.Tensor
@@ -38,6 +39,7 @@ class SurfacePoints:
     link: torch.Tensor
     part: torch.Tensor
     segments: tuple[tuple[int, int, int], ...]
+    index: torch.Tensor | None = None
 
     @property
     def count(self) -> int:
@@ -375,7 +377,7 @@ class HandModel:
             keep.append(a + farthest_point_indices(local[a:b], n))
         idx = torch.as_tensor(np.concatenate(keep), device=self.surface_local.device)
         sub = SurfacePoints(self.surface_local[idx], self.surface_normals_local[idx], self.surface_link[idx],
-                            self.surface_part[idx], tuple(self._segments(self.surface_link[idx])))
+                            self.surface_part[idx], tuple(self._segments(self.surface_link[idx])), index=idx)
         self._subsets[max_points] = sub
         return sub
 
@@ -414,6 +416,12 @@ class HandModel:
     def hand_sdf(self, pose: HandPose, points: torch.Tensor, chunk: int = 0) -> torch.Tensor:
         """(B, N) signed distance from the whole hand."""
         return self.part_sdf(pose, points, chunk).amin(-1)
+
+    def hand_sdf_candidates(self, pose: HandPose, points: torch.Tensor, candidates: int) -> torch.Tensor:
+        """(B, C) signed distance from the whole hand at each configuration's ``candidates``
+        points (N, 3) nearest to its shapes' bounding spheres; see
+        :meth:`ShapeSet.hand_sdf_candidates`. For penetration sums over many points."""
+        return self.shapes.hand_sdf_candidates(pose.links, points, candidates)
 
     @staticmethod
     def _chunked(fn, pose: HandPose, points: torch.Tensor, chunk: int) -> torch.Tensor:

@@ -15,7 +15,7 @@ import torch
 import torch.nn.functional as F
 
 from ..tensor_args import TensorArgs
-from .geometry import hull_grid, safe_norm, sdf_box, sdf_capsule, sdf_cylinder, sdf_sphere
+from .geometry import hull_grid, hull_of, safe_norm, sdf_box, sdf_capsule, sdf_cylinder, sdf_sphere
 from .tree import Geometry
 
 _KINDS = ("sphere", "box", "capsule", "cylinder", "mesh")
@@ -29,6 +29,7 @@ class PairPlan:
     Q: int
     S: int
     groups: dict
+    gather: torch.Tensor | None = None  # (Q * S,) position of each slot in [inf, kind results...]
 
 
 @dataclass
@@ -99,6 +100,9 @@ class ShapeSet:
         if "mesh" in self.groups:
             g = self.groups["mesh"]
             self.mesh_values = g.grids[:, 0].permute(0, 3, 2, 1).contiguous()  # (Gm, R, R, R) as [x, y, z]
+        centres, radii = zip(*(_bounding_sphere(g) for _, g in shapes)) if shapes else ((), ())
+        self.bound_center = ta.tensor(np.asarray(centres, dtype=np.float64).reshape(-1, 3))  # (G, 3) in the link frame
+        self.bound_radius = ta.tensor(np.asarray(radii, dtype=np.float64))  # (G,)
         link_part = np.asarray(link_part)
         shape_part = link_part[[l for l, _ in shapes]] if shapes else np.zeros(0, dtype=int)
         self.part_shapes = [
@@ -175,7 +179,12 @@ class ShapeSet:
             sel = torch.nonzero((self.shape_kind[flat] == ki) & vflat).squeeze(1)
             if sel.numel():
                 groups[kind] = (slot[sel], sel // S, self.shape_local[flat[sel]])
-        return PairPlan(Q, S, groups)
+        gather = torch.zeros(Q * S, dtype=torch.long, device=part_idx.device)  # 0: the +inf column
+        start = 1
+        for slots, _, _ in groups.values():
+            gather[slots] = torch.arange(start, start + slots.numel(), device=part_idx.device)
+            start += slots.numel()
+        return PairPlan(Q, S, groups, gather)
 
     def pair_sdf(self, link_poses: torch.Tensor, points: torch.Tensor, part_idx: torch.Tensor,
                  plan: "PairPlan | None" = None) -> torch.Tensor:
@@ -187,13 +196,13 @@ class ShapeSet:
         """
         plan = plan if plan is not None else self.pair_table(part_idx)
         B = link_poses.shape[0]
-        out = link_poses.new_full((B, plan.Q * plan.S), float("inf"))
+        cols = [link_poses.new_full((B, 1), float("inf"))]
         for kind, (slots, qi, loc) in plan.groups.items():
             g = self.groups[kind]
-            pose = link_poses[:, g.link] @ g.origin  # (B, Gk, 4, 4): each shape once
-            R = pose[:, loc, :3, :3]  # (B, T, 3, 3)
+            pose = (link_poses[:, g.link] @ g.origin).index_select(1, loc)  # (B, T, 4, 4): each slot's shape
+            R = pose[..., :3, :3]  # (B, T, 3, 3)
             x = points[qi] if points.dim() == 2 else points[:, qi]
-            rel = x - pose[:, loc, :3, 3]  # (B, T, 3)
+            rel = x - pose[..., :3, 3]  # (B, T, 3)
             local = (rel[..., :, None] * R).sum(-2)  # R^T (x - t)
             prm = g.params[loc][None]
             if kind == "sphere":
@@ -206,7 +215,9 @@ class ShapeSet:
                 d = sdf_cylinder(local, prm[..., 0], prm[..., 1])
             else:
                 d = self._hull_sdf_gather(g, loc, local)
-            out = out.index_put((torch.arange(B, device=out.device)[:, None], slots[None]), d)
+            cols.append(d)
+        # one gather into the (Q, S) layout (empty slots read +inf); its backward is an index_add
+        out = torch.cat(cols, dim=1).index_select(1, plan.gather)
         return out.reshape(B, plan.Q, plan.S).amin(-1)
 
     def _hull_sdf_gather(self, g: _Group, loc: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
@@ -232,6 +243,30 @@ class ShapeSet:
                     acc = acc + wx * wy * wz * flat[grid, lin]
         return acc + outside
 
+    def bound_gap(self, link_poses: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
+        """Broad phase: distance from each point to the nearest shape's bounding sphere,
+        negative inside one. link_poses (B, L, 4, 4), points (N, 3) -> (B, N).
+
+        A point with a positive gap is outside every shape, so its hand SDF is positive."""
+        with torch.no_grad():
+            T = link_poses[:, self.shape_link]  # (B, G, 4, 4)
+            centres = (T[..., :3, :3] @ self.bound_center[..., None]).squeeze(-1) + T[..., :3, 3]  # (B, G, 3)
+            dist = torch.cdist(points.expand(link_poses.shape[0], -1, -1), centres)  # (B, N, G)
+            return (dist - self.bound_radius).amin(-1) - 1e-6  # the margin covers cdist's rounding
+
+    def hand_sdf_candidates(self, link_poses: torch.Tensor, points: torch.Tensor, candidates: int) -> torch.Tensor:
+        """Signed distance from the whole hand at the ``candidates`` points of each
+        configuration nearest to (or inside) a shape's bounding sphere: (B, C).
+
+        ``points`` (N, 3) are shared by all configurations. Every point inside the hand is
+        among them while at most C points lie in a bounding sphere, so a penetration sum
+        over them equals the one over all N points at a fraction of the cost. No host sync.
+        """
+        N = points.shape[0]
+        C = min(int(candidates), N)
+        idx = torch.topk(self.bound_gap(link_poses, points), C, dim=1, largest=False, sorted=False).indices
+        return self.shape_sdf(link_poses, points[idx]).amin(1)  # (B, C)
+
     def reduce(self, shape_sdf: torch.Tensor, groups: list[torch.Tensor]) -> torch.Tensor:
         """Minimum over each group of shapes: (B, G, N) -> (B, N, len(groups)); +inf for an empty group."""
         B, _, N = shape_sdf.shape
@@ -250,3 +285,21 @@ class ShapeSet:
     def link_sdf(self, link_poses: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
         """(B, N, L): signed distance from each link's surface (+inf for links without shapes)."""
         return self.reduce(self.shape_sdf(link_poses, points), self.link_shapes)
+
+
+def _bounding_sphere(g: Geometry) -> tuple[np.ndarray, float]:
+    """Centre (3,) in the link frame and radius of a sphere enclosing shape ``g``."""
+    origin = np.asarray(g.origin, dtype=np.float64)
+    if g.kind == "sphere":
+        c, r = np.zeros(3), float(g.size[0])
+    elif g.kind == "box":
+        c, r = np.zeros(3), float(np.linalg.norm(np.asarray(g.size, dtype=np.float64) / 2))
+    elif g.kind == "capsule":
+        c, r = np.zeros(3), float(g.size[0] + g.size[1] / 2)
+    elif g.kind == "cylinder":
+        c, r = np.zeros(3), float(np.hypot(g.size[0], g.size[1] / 2))
+    else:
+        v = np.asarray(hull_of(g).vertices, dtype=np.float64)
+        c = (v.min(0) + v.max(0)) / 2
+        r = float(np.linalg.norm(v - c, axis=1).max())
+    return origin[:3, :3] @ c + origin[:3, 3], r

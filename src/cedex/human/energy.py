@@ -57,6 +57,15 @@ class HumanEnergy:
         pose = m.forward(pos, rot6d_to_matrix(rot6), q)
         pts = m.surface_positions(pose, self.points)
         d = self.sdf.query(pts)  # (B, P)
+        return self.terms_at(pose, d, q, pts=pts), d
+
+    def terms_at(self, pose, d: torch.Tensor, q: torch.Tensor, srf_value: torch.Tensor | None = None,
+                 pts: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """The terms at a computed pose; ``d`` (B, P) the object SDF at ``self.points``, ``pts``
+        their positions (recomputed when not given)."""
+        m = self.model
+        if pts is None:
+            pts = m.surface_positions(pose, self.points)
         idx, mask = self.table
         a_idx, a_mask = idx[self.active], mask[self.active]  # (A, Pmax)
         dist = d.abs()[:, a_idx]  # (B, A, Pmax)
@@ -75,10 +84,10 @@ class HumanEnergy:
             "posture": posture,
             "spf": spf(d, self.spf_threshold, self.spf_eta),
             "erf": erf(d, self.table),
-            "srf": srf(m, pose),
+            "srf": srf(m, pose) if srf_value is None else srf_value,
             "joint_limit": joint_limit(m, q),
         }
-        return t, d
+        return t
 
     def total(self, t):
         w = self.w

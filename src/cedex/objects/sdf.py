@@ -11,7 +11,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import torch
-import torch.nn.functional as F
 import trimesh
 from scipy import ndimage
 
@@ -84,8 +83,11 @@ class SDFGrid:
         self._flat = values.reshape(-1)
         self._dims = torch.tensor(self.shape, device=values.device)
         self._upper = origin + spacing * (torch.tensor(self.shape, dtype=origin.dtype, device=origin.device) - 1)
-        # grid_sample indexes (depth, height, width) by (z, y, x): store the values as [z, y, x]
-        self._zyx = values.permute(2, 1, 0).contiguous()[None, None]
+        self._strides = (self.shape[1] * self.shape[2], self.shape[2], 1)
+        self._corner_offsets = torch.tensor(
+            [dx * self._strides[0] + dy * self._strides[1] + dz for dx in (0, 1) for dy in (0, 1) for dz in (0, 1)],
+            dtype=torch.int32, device=values.device,
+        )  # (8,) flat offsets of a cell's corners, ordered (dx, dy, dz) = 000, 001, ..., 111
 
     @classmethod
     def from_arrays(cls, values, origin, spacing: float, tensor_args: TensorArgs = CPU) -> "SDFGrid":
@@ -99,19 +101,28 @@ class SDFGrid:
     def query(self, points: torch.Tensor) -> torch.Tensor:
         """Signed distance (metres) at ``points`` (..., 3) -> (...).
 
-        One fused trilinear ``grid_sample`` (and its backward) instead of eight
-        gathers: the optimizer queries every hand surface point each iteration.
+        The value and its analytic gradient come from one gather of the eight cell corners
+        (:func:`trilinear_value_and_gradient`) in a custom autograd function, so the
+        backward pass is one product: the optimizer queries every hand surface point each
+        iteration, and ``grid_sample``'s backward (or autograd through the clamp and the
+        distance beyond the box) cost more than the whole lookup.
         """
-        p = points.to(self.values.dtype)
+        p = points.to(self.values.dtype).reshape(-1, 3)
+        return _GridLookup.apply(p, self).reshape(points.shape[:-1])
+
+    def value_and_gradient(self, p: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """Value (M,) and gradient (M, 3) at points p (M, 3), without autograd."""
         pc = torch.maximum(torch.minimum(p, self._upper), self.origin)
-        uvw = (pc - self.origin) / (self._upper - self.origin) * 2 - 1  # in [-1, 1]
-        grid = uvw.reshape(1, -1, 1, 1, 3)
-        val = F.grid_sample(self._zyx, grid, mode="bilinear", padding_mode="border", align_corners=True)
-        val = val.reshape(points.shape[:-1])
+        value, g = trilinear_value_and_gradient((pc - self.origin) / self.spacing, self._flat, self._dims,
+                                                self._strides, self._corner_offsets)
+        g = torch.where(p == pc, g / self.spacing, torch.zeros_like(g))  # a clamped axis: constant there
         d = p - pc
         sq = (d * d).sum(-1)
-        outside = torch.sqrt(sq.clamp_min(1e-30)) * (sq > 0)
-        return val + outside
+        dist = torch.sqrt(sq.clamp_min(1e-30))
+        out = sq > 0
+        value = value + torch.where(out, dist, torch.zeros_like(dist))
+        g = g + torch.where(out[:, None], d / dist[:, None], torch.zeros_like(g))
+        return value, g
 
     def gradient(self, points: torch.Tensor) -> torch.Tensor:
         """d SDF / d points (..., 3), by autograd."""
@@ -119,3 +130,47 @@ class SDFGrid:
             p = points.detach().requires_grad_(True)
             (g,) = torch.autograd.grad(self.query(p).sum(), p)
         return g
+
+
+def trilinear_value_and_gradient(u: torch.Tensor, flat: torch.Tensor, dims: torch.Tensor, strides: tuple[int, int, int],
+                                 offsets: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """Trilinear interpolation of a grid and its exact gradient in grid units.
+
+    u: (M, 3) grid coordinates within [0, R - 1] per axis; flat: the grid's values (R^3,)
+    in [x, y, z] order; dims: (3,) grid shape; offsets: (8,) int32 flat corner offsets.
+    Returns value (M,) and d value / d u (M, 3); the gradient is the derivative of the
+    interpolant itself (the same as ``grid_sample``'s backward), piecewise per cell.
+    One ``index_select`` of (8, M) corners with int32 indices: 2-D advanced indexing and
+    int64 broadcasting were each slower than the whole interpolation.
+    """
+    i0 = torch.minimum(u.floor(), (dims - 2).to(u.dtype)).clamp_min(0)
+    w = u - i0  # (M, 3) in [0, 1]
+    exact = torch.float64 if flat.numel() >= 2 ** 24 else u.dtype  # integers stay exact in the product
+    base = (i0.to(exact) @ torch.tensor(strides, dtype=exact, device=u.device)).int()  # (M,)
+    v = flat.index_select(0, (offsets[:, None] + base).reshape(-1)).view(8, -1)  # (8, M) at 4 dx + 2 dy + dz
+    wx, wy, wz = w.unbind(-1)
+    dx = v[4:] - v[:4]  # (4, M) differences along x, rows (dy, dz) = 00, 01, 10, 11
+    vx = v[:4] + wx * dx  # interpolated along x
+    dy = vx[2:] - vx[:2]  # (2, M), rows dz = 0, 1
+    vxy = vx[:2] + wy * dy
+    dxy = dx[:2] + wy * (dx[2:] - dx[:2])
+    gz = vxy[1] - vxy[0]
+    value = vxy[0] + wz * gz
+    gx = dxy[0] + wz * (dxy[1] - dxy[0])
+    gy = dy[0] + wz * (dy[1] - dy[0])
+    return value, torch.stack([gx, gy, gz], dim=-1)
+
+
+class _GridLookup(torch.autograd.Function):
+    """SDF grid lookup whose backward reuses the gradient computed in the forward pass."""
+
+    @staticmethod
+    def forward(ctx, p, grid):
+        value, grad = grid.value_and_gradient(p.detach())
+        ctx.save_for_backward(grad)
+        return value
+
+    @staticmethod
+    def backward(ctx, g):
+        (grad,) = ctx.saved_tensors
+        return g[:, None] * grad, None

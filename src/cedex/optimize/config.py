@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import yaml
 
+from ..closed_config import closed_dataclass
 from ..errors import InputError
 
 PHYSICS_LOSS_SETS = {
@@ -40,6 +41,7 @@ class OptimizeConfig:
     iterations: int = 200
     penetration_iterations: int = 30
     penetration_probe_points: int = 512
+    penetration_probe_candidates: int = 96  # probe points per grasp tested against the hand (broad phase)
     hand_points: int | None = 1024  # hand surface points of the physics losses (None: all)
     top_k: int = 8
     lr_position: float = 3e-3
@@ -70,18 +72,7 @@ class OptimizeConfig:
 
     @classmethod
     def from_dict(cls, data: dict | None, file: str | Path | None = None) -> "OptimizeConfig":
-        data = dict(data or {})
-        known = {f.name for f in fields(cls)}
-        for k in data:
-            if k not in known:
-                raise InputError(file, f"optimize.{k}", f"one of {', '.join(sorted(known))}", "an unknown key")
-        if "weights" in data:
-            wk = {f.name for f in fields(EnergyWeights)}
-            for k in data["weights"]:
-                if k not in wk:
-                    raise InputError(file, f"optimize.weights.{k}", f"one of {', '.join(sorted(wk))}", "an unknown key")
-            data["weights"] = EnergyWeights(**data["weights"])
-        return cls(**data)
+        return closed_dataclass(cls, data, "optimize", file, sections={"weights": EnergyWeights})
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "OptimizeConfig":

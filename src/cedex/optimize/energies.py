@@ -91,7 +91,7 @@ def part_point_table(model: HandModel, points=None) -> tuple[torch.Tensor, torch
 def erf(d: torch.Tensor, table: tuple[torch.Tensor, torch.Tensor]) -> torch.Tensor:
     """External repulsion: mean over parts of the deepest penetration of that part's points (metres)."""
     idx, mask = table
-    pen = torch.relu(-d)[:, idx]  # (B, Bp, Pmax)
+    pen = torch.relu(-d).index_select(1, idx.reshape(-1)).view(d.shape[0], *idx.shape)  # (B, Bp, Pmax)
     pen = torch.where(mask, pen, torch.zeros_like(pen))
     has = mask.any(-1)
     return pen.amax(-1)[:, has].mean(-1)
@@ -109,9 +109,11 @@ def srf(model: HandModel, pose: HandPose) -> torch.Tensor:
     if pairs.numel() == 0:
         return pose.links[:, 0, 0, 0] * 0.0  # zero, still part of the graph
     kp = model.keypoints(pose)  # (B, K, 3)
+    i, j = pairs[:, 0].contiguous(), pairs[:, 1].contiguous()
     r = model.keypoint_radius
-    dist = (kp[:, pairs[:, 0]] - kp[:, pairs[:, 1]]).norm(dim=-1)
-    pen = torch.relu(r[pairs[:, 0]] + r[pairs[:, 1]] - dist)
+    # index_select: its backward is one index_add, cheaper than advanced indexing's index_put
+    dist = (kp.index_select(1, i) - kp.index_select(1, j)).norm(dim=-1)
+    pen = torch.relu(r[i] + r[j] - dist)
     return pen.sum(-1) / len(model.part_names)
 
 

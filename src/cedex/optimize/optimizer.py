@@ -68,17 +68,20 @@ class ContactEnergy:
         self.active = set(config.active_physics)
 
     def terms(self, pos, rot6, q) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
+        pose = self.model.forward(pos, rot6d_to_matrix(rot6), q)
+        d = self.sdf.query(self.model.surface_positions(pose, self.points))  # (B, P) object SDF at the hand surface
+        return self.terms_at(pose, d, q), d
+
+    def terms_at(self, pose, d: torch.Tensor, q: torch.Tensor, srf_value: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """The terms at a computed pose, ``d`` the object SDF at ``self.points`` (B, P)."""
         m = self.model
-        pose = m.forward(pos, rot6d_to_matrix(rot6), q)
-        d = self.sdf.query(m.surface_positions(pose, self.points))  # (B, P) object SDF at the hand surface
-        t = {
+        return {
             "contact": contact_loss(m, pose, self.targets),
             "spf": spf(d, self.cfg.spf_threshold, self.cfg.spf_eta),
             "erf": erf(d, self.part_table),
-            "srf": srf(m, pose),
+            "srf": srf(m, pose) if srf_value is None else srf_value,
             "joint_limit": joint_limit(m, q),
         }
-        return t, d
 
     def total(self, t: dict[str, torch.Tensor]) -> torch.Tensor:
         w = self.cfg.weights
@@ -120,8 +123,10 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
             cfg: OptimizeConfig, object_points: torch.Tensor, groups: int = 1, desc: str | None = None) -> Descent:
     """Adam on ``energy`` from B initial grasps, then the penetration-only phase.
 
-    ``energy`` provides ``terms(pos, rot6, q) -> (dict of (B,), object SDF at hand points (B, P))``
-    and ``total(terms) -> (B,)``. The B grasps form ``groups`` equal groups (contact maps)
+    ``energy`` provides ``points`` (the hand surface points it evaluates the object SDF at),
+    ``terms(pos, rot6, q) -> (dict of (B,), object SDF at those points (B, P))``,
+    ``terms_at(pose, d, q, srf_value=None) -> dict`` (the same at a computed pose) and
+    ``total(terms) -> (B,)``. The B grasps form ``groups`` equal groups (contact maps)
     for the energy curves. The loop has no host sync and no Python loop over grasps.
     """
     ta = model.tensor_args
@@ -164,20 +169,24 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         record(e)
 
     # penetration phase: hand points in the object, object points in the hand (a
-    # farthest-point subset: edges and corners that poke between hand points), self-collision
+    # farthest-point subset: edges and corners that poke between hand points), self-collision.
+    # One pose per step: the full energy of that pose is only recorded (no graph).
     probe = _object_probe(model, object_points, cfg.penetration_probe_points)
+    subset = energy.points.index
     opt = _adam(params, cfg, scale=cfg.lr_final_fraction)
     for _ in range(cfg.penetration_iterations):
-        t, _ = energy.terms(pos, rot6, q)
         pose = model.forward(pos, rot6d_to_matrix(rot6), q)
         d = energy.sdf.query(model.surface_positions(pose))  # every hand point, not the subset
-        inside_hand = torch.relu(-model.hand_sdf(pose, probe)).sum(-1)
-        e_pen = penetration_sum(d) + inside_hand + cfg.weights.srf * t["srf"]
+        inside_hand = torch.relu(-model.hand_sdf_candidates(pose, probe, cfg.penetration_probe_candidates)).sum(-1)
+        s = srf(model, pose)
+        e_pen = penetration_sum(d) + inside_hand + cfg.weights.srf * s
         opt.zero_grad(set_to_none=True)
         e_pen.sum().backward()
+        with torch.no_grad():
+            d_sub = d if subset is None else d[:, subset]
+            record(energy.total(energy.terms_at(pose, d_sub, q, srf_value=s)))
         opt.step()
         project()
-        record(energy.total(t))
     if bar is not None:
         bar.close()
 
