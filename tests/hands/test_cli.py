@@ -65,7 +65,6 @@ def test_export_of_a_mesh_hand_writes_hull_collision_meshes(tmp_path):
     import yaml
 
     from cedex.hands.export import export_urdf
-    from cedex.hands.geometry import hull_of
 
     (tmp_path / "m").mkdir()
     mesh = trimesh.creation.annulus(r_min=0.01, r_max=0.03, height=0.01)

@@ -12,7 +12,7 @@ from cedex.hands.model import HandModel
 from cedex.hands.parts import HUMAN_PARTS
 from cedex.hands.spec import HandSpec
 from cedex.optimize.config import OptimizeConfig
-from cedex.optimize.energies import build_contact_targets, contact_loss, erf, joint_limit, part_point_table, spf, srf
+from cedex.optimize.energies import build_contact_targets, erf, joint_limit, part_point_table, spf, srf
 from cedex.optimize.init import fibonacci_sphere
 from cedex.optimize.optimizer import ContactEnergy
 from cedex.tensor_args import TensorArgs

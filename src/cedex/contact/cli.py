@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 
-import yaml
-
 
 def register(sub) -> None:
     p = sub.add_parser("contact", help="the human contact CVAE: train, sample, evaluate")
@@ -58,22 +56,14 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..errors import InputError
+    from ..overrides import apply_overrides
     from .config import ContactConfig
 
     data: dict = {}
     if args.config:
         cfg = ContactConfig.from_yaml(args.config)
         data = cfg.to_dict()
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            raise InputError(None, "--set", "KEY=VALUE", item)
-        node = data
-        parts = key.split(".")
-        for k in parts[:-1]:
-            node = node.setdefault(k, {})
-        node[parts[-1]] = yaml.safe_load(value)
+    apply_overrides(data, args.set)
     return ContactConfig.from_dict(data, args.config)
 
 

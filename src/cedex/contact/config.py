@@ -17,11 +17,12 @@ import hashlib
 import json
 import types
 import typing
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import yaml
 
+from ..closed_config import field_names, reject_unknown_keys
 from ..errors import InputError
 from ..hands.parts import HUMAN_PARTS
 
@@ -159,9 +160,8 @@ class ContactConfig:
         data = dict(data or {})
         sections = {"model": ModelConfig, "train": TrainConfig, "eval": EvalConfig}
         out = {}
+        reject_unknown_keys(data, sections, "contact", file)
         for k, v in data.items():
-            if k not in sections:
-                raise InputError(file, f"contact.{k}", f"one of {', '.join(sections)}", "an unknown key")
             if v is None:
                 continue
             if not isinstance(v, dict):
@@ -190,12 +190,10 @@ class ContactConfig:
 
 
 def _section(cls, data: dict, prefix: str, file):
-    known = {f.name: f for f in fields(cls)}
+    reject_unknown_keys(data, field_names(cls), prefix, file)
     hints = typing.get_type_hints(cls)
     kw = {}
     for k, v in data.items():
-        if k not in known:
-            raise InputError(file, f"{prefix}.{k}", f"one of {', '.join(sorted(known))}", "an unknown key")
         kw[k] = _coerce(_tuplify(v), hints.get(k), f"{prefix}.{k}", file)
     try:
         return cls(**kw)

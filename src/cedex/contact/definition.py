@@ -24,7 +24,7 @@ from __future__ import annotations
 
 import itertools
 import json
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Sequence
 
@@ -32,6 +32,7 @@ import numpy as np
 import torch
 import yaml
 
+from ..closed_config import closed_dataclass
 from ..errors import InputError
 from ..hands.parts import HUMAN_PARTS
 
@@ -66,12 +67,7 @@ class ContactDefinition:
 
     @classmethod
     def from_dict(cls, data: dict | None, file: str | Path | None = None) -> "ContactDefinition":
-        data = dict(data or {})
-        known = {f.name for f in fields(cls)}
-        for k in data:
-            if k not in known:
-                raise InputError(file, f"contact_definition.{k}", f"one of {', '.join(sorted(known))}", "an unknown key")
-        return cls(**data)
+        return closed_dataclass(cls, data, "contact_definition", file)
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "ContactDefinition":

@@ -267,7 +267,7 @@ def tree_to_urdf(
     gives each link's ``<inertial>`` element; ``collision_of`` overrides the
     collision shapes written for a link.
     """
-    out = [f'<?xml version="1.0"?>', f'<robot name="{tree.name}">']
+    out = ['<?xml version="1.0"?>', f'<robot name="{tree.name}">']
     for link in tree.links.values():
         out.append(f'  <link name="{link.name}">')
         if inertial is not None:

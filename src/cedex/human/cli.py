@@ -32,6 +32,7 @@ def register(sub) -> None:
 
 
 def _config(args):
+    from ..overrides import apply_overrides
     from .synthesize import SynthesisConfig
 
     data: dict = {}
@@ -39,17 +40,7 @@ def _config(args):
         with open(args.config) as f:
             loaded = yaml.safe_load(f) or {}
         data = dict(loaded.get("human", loaded))
-    for item in args.set:
-        key, sep, value = item.partition("=")
-        if not sep:
-            from ..errors import InputError
-
-            raise InputError(None, "--set", "KEY=VALUE", item)
-        node = data
-        parts = key.split(".")
-        for k in parts[:-1]:
-            node = node.setdefault(k, {})
-        node[parts[-1]] = yaml.safe_load(value)
+    apply_overrides(data, args.set)
     if args.seed is not None:
         data["seed"] = args.seed
     if args.workers is not None:

@@ -15,12 +15,13 @@ import json
 import logging
 import tempfile
 import time
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import torch
 
+from ..closed_config import closed_dataclass
 from ..contact.definition import ContactDefinition, contact_from_hand_points
 from ..errors import InputError
 from ..hands.model import HandModel
@@ -77,23 +78,10 @@ class SynthesisConfig:
     @classmethod
     def from_dict(cls, data: dict | None, file=None) -> "SynthesisConfig":
         data = dict(data or {})
-        known = {f.name for f in fields(cls)}
-        for k in data:
-            if k not in known:
-                raise InputError(file, f"human.{k}", f"one of {', '.join(sorted(known))}", "an unknown key")
-        for key, kind in (("weights", HumanEnergyWeights), ("contact", ContactDefinition)):
-            if key in data:
-                sub = data[key]
-                if not isinstance(sub, dict):
-                    raise InputError(file, f"human.{key}", "a mapping", type(sub).__name__)
-                names = {f.name for f in fields(kind)}
-                for k in sub:
-                    if k not in names:
-                        raise InputError(file, f"human.{key}.{k}", f"one of {', '.join(sorted(names))}", "an unknown key")
-                data[key] = kind(**sub)
         if "grasp_types" in data:
             data["grasp_types"] = tuple(data["grasp_types"])
-        return cls(**data)
+        return closed_dataclass(cls, data, "human", file,
+                                sections={"weights": HumanEnergyWeights, "contact": ContactDefinition})
 
     def optimize_config(self) -> OptimizeConfig:
         return OptimizeConfig(

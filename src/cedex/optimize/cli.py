@@ -20,6 +20,7 @@ def register(sub) -> None:
 
 
 def _config(args):
+    from ..overrides import apply_overrides
     from .config import OptimizeConfig
 
     data = {}
@@ -27,13 +28,7 @@ def _config(args):
         with open(args.config) as f:
             loaded = yaml.safe_load(f) or {}
         data = dict(loaded.get("optimize", loaded))
-    for item in args.set:
-        key, _, value = item.partition("=")
-        node = data
-        parts = key.split(".")
-        for k in parts[:-1]:
-            node = node.setdefault(k, {})
-        node[parts[-1]] = yaml.safe_load(value)
+    apply_overrides(data, args.set)
     return OptimizeConfig.from_dict(data, args.config)
 
 

@@ -112,7 +112,6 @@ class PaperConfig:
         return _wrap(lambda: SimConfig.from_dict(dict(self.sim), self.file))
 
     def ingest_config(self):
-        from ..objects.prepare import IngestConfig
 
         return _ingest_config(self.ingest, self.file)
 

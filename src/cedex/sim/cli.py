@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import yaml
-
 
 def register(sub) -> None:
     p = sub.add_parser("filter", help="validate grasps in pybullet (six-direction test) and write the filtered file")
@@ -24,7 +22,7 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..errors import InputError
+    from ..overrides import apply_overrides
     from .protocol import SimConfig
 
     data = {}
@@ -33,15 +31,7 @@ def _config(args):
         data = cfg.to_dict()
         for k in ("drive", "reference", "strict"):
             data[k] = {kk: vv for kk, vv in data[k].items() if kk != "name"}
-    for item in args.set:
-        key, eq, value = item.partition("=")
-        if not eq:
-            raise InputError(None, "--set", "KEY=VALUE", item)
-        node = data
-        parts = key.split(".")
-        for k in parts[:-1]:
-            node = node.setdefault(k, {})
-        node[parts[-1]] = yaml.safe_load(value)
+    apply_overrides(data, args.set)
     return SimConfig.from_dict(data, args.config)
 
 

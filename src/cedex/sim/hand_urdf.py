@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 
-from ..hands.tree import Joint, KinematicTree, Link
+from ..hands.tree import KinematicTree, Link
 
 STUB = "__wrist"
 

@@ -15,13 +15,14 @@ mapping (or a YAML file with a ``sim:`` mapping) and reject unknown keys with an
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field, fields, replace
+from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import yaml
 
+from ..closed_config import field_names, reject_unknown_keys
 from ..errors import InputError
 
 G = 9.81  # m/s^2, for the strict profile's force
@@ -191,10 +192,7 @@ class SimConfig:
         if not isinstance(data, dict):
             raise InputError(file, "sim", "a mapping of settings", type(data).__name__)
         data = dict(data)
-        known = {f.name for f in fields(cls)}
-        for k in data:
-            if k not in known:
-                raise InputError(file, f"sim.{k}", f"one of {', '.join(sorted(known))}", "an unknown key")
+        reject_unknown_keys(data, field_names(cls), "sim", file)
         if "drive" in data:
             data["drive"] = _sub(DriveConfig, DriveConfig(), data["drive"], "sim.drive", file)
         for name, base in (("reference", REFERENCE), ("strict", STRICT)):
@@ -235,10 +233,7 @@ class SimConfig:
 def _sub(cls, base, data, where: str, file, fixed: tuple[str, ...] = ()):
     if not isinstance(data, dict):
         raise InputError(file, where, "a mapping", type(data).__name__)
-    known = {f.name for f in fields(cls)} - set(fixed)
-    for k in data:
-        if k not in known:
-            raise InputError(file, f"{where}.{k}", f"one of {', '.join(sorted(known))}", "an unknown key")
+    reject_unknown_keys(data, field_names(cls) - set(fixed), where, file)
     for k, v in data.items():
         if not isinstance(v, (int, float)) or isinstance(v, bool):
             raise InputError(file, f"{where}.{k}", "a number", v)
