@@ -173,3 +173,29 @@ def test_term_gradients_match_finite_differences(term):
             minus[name][0, i] -= eps
             num = (f(**plus) - f(**minus)) / (2 * eps)
             assert float(g[0, i]) == pytest.approx(float(num), rel=2e-3, abs=2e-5), (term, name, i)
+
+
+def test_faint_map_keeps_its_strongest_pairs():
+    """A map below the threshold everywhere still attracts the hand to its own peak (its
+    strongest pairs, above half its largest weight), so its loss is not 0 at every pose;
+    a map above the threshold is untouched by the fallback."""
+    m = tip_hand()
+    R = 0.03
+    pts = fibonacci_sphere(512) * R
+    up = torch.tensor([0.0, 0.0, 1.0], dtype=torch.float64)
+    bump = (1 - torch.acos((pts / R @ up).clamp(-1, 1)) / 0.5).clamp(0, 1)  # peak 1 at the pole
+    part = torch.zeros(512, 16, dtype=torch.float64)
+    part[:, HUMAN_PARTS.index("index_distal")] = 1.0
+    mapping = [(p.name, p.human) for p in m.spec.parts]
+    strong = align_contacts(pts, bump, part, mapping)
+    faint = align_contacts(pts, 0.04 * bump, part, mapping)  # every weight <= 0.04 < 0.05
+    t = build_contact_targets(m, pts, [strong, faint], torch.tensor([0, 1]), 0.05)
+    w_strong, w_faint = t.weights[0], t.weights[1]
+    assert (w_faint > 0).any()
+    w_all = faint.contact[:, None] * faint.part  # (N, Bp) the faint map's weights
+    assert float(w_all.max()) < 0.05
+    kept = w_faint > 0
+    assert float(w_faint.max()) == pytest.approx(float(w_all.max()), rel=1e-9)
+    assert torch.all(w_faint[kept] > 0.5 * w_all.max())  # only the upper half of its peak
+    assert int(kept.sum()) == int((w_all > 0.5 * w_all.max()).sum())
+    assert int((w_strong > 0).sum()) == int(((strong.contact[:, None] * strong.part) > 0.05).sum())

@@ -37,9 +37,16 @@ def build_contact_targets(
     map_of_grasp: torch.Tensor,
     threshold: float,
 ) -> ContactTargets:
-    """Pairs (k, b) with c^r_k p^r_kb above ``threshold`` in any map, weighted per grasp."""
+    """Pairs (k, b) with c^r_k p^r_kb above ``threshold`` in any map, weighted per grasp.
+
+    A map whose pairs all lie at or below ``threshold`` (a faint sampled map) keeps its
+    strongest ones instead, those above half its largest weight: otherwise its contact loss
+    would be 0 whatever the pose and its untouched initial poses would rank best.
+    """
     w_maps = torch.stack([m.contact[:, None] * m.part for m in maps])  # (K, N, Bp)
-    w_maps = torch.where(w_maps > threshold, w_maps, torch.zeros_like(w_maps))
+    peak = w_maps.flatten(1).amax(1)[:, None, None]  # (K, 1, 1)
+    cut = torch.minimum(torch.full_like(peak, threshold), 0.5 * peak)
+    w_maps = torch.where((w_maps > cut) & (w_maps > 0), w_maps, torch.zeros_like(w_maps))
     used = (w_maps > 0).any(0)  # (N, Bp)
     k_idx, b_idx = torch.nonzero(used, as_tuple=True)
     weights_per_map = w_maps[:, k_idx, b_idx]  # (K, U)
