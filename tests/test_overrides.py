@@ -55,3 +55,18 @@ def test_every_stage_command_uses_it(module, item, attr, value):
     assert cfg == value
     with pytest.raises(InputError, match=r"field '--set': expected KEY=VALUE"):
         cli._config(_args(set=[item.split("=")[0]]))
+
+
+def test_an_empty_yaml_section_takes_keys():
+    data = {"sim": None}
+    apply_overrides(data, ["sim.solver_iterations=5"])
+    assert data == {"sim": {"solver_iterations": 5}}
+
+
+def test_paper_config_takes_the_same_overrides():
+    from cedex.paper.config import load_config
+
+    cfg = load_config(None, ["paper.optimize.n_init=8", "contact.k=2"])
+    assert cfg.optimize["n_init"] == 8 and cfg.contact.k == 2
+    with pytest.raises(InputError, match=r"field '--set': expected KEY=VALUE"):
+        load_config(None, ["contact.k"])

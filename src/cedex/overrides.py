@@ -27,7 +27,9 @@ def apply_overrides(data: dict, items: Iterable[str], option: str = "--set") -> 
             raise InputError(None, f"{option} {key}", "a YAML value", f"{value} ({e.__class__.__name__})") from None
         node = data
         for depth, k in enumerate(parts[:-1]):
-            child = node.setdefault(k, {})
+            child = node.get(k)
+            if child is None:  # absent, or an empty YAML section (``sim:``)
+                child = node[k] = {}
             if not isinstance(child, dict):
                 where = ".".join(parts[: depth + 1])
                 raise InputError(None, f"{option} {key}", f"'{where}' to be a section", f"the value {child!r}")

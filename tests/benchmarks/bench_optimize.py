@@ -2,8 +2,9 @@
 
 One contact map (a thumb patch opposing an index patch on a 6 cm cube from the
 default object set) x 64 initial poses. Each hand runs in its own process (peak
-RSS is that hand's) with a cProfile of the run written beside the JSON, so the
-numbers say where the time goes.
+RSS is that hand's). The timed run has no profiler attached; a short second run
+(20 + 5 iterations) writes a cProfile and a torch.profiler table beside the JSON,
+so the numbers say where the time goes.
 
 Usage: python tests/benchmarks/bench_optimize.py [--hands allegro ...] [--threads 1]
        [--device cpu] [--iterations 200] [--grasps 64] [--out results/bench/optimize.json]
@@ -17,10 +18,11 @@ import io
 import json
 import pstats
 import resource
-import subprocess
 import sys
 import time
 from pathlib import Path
+
+from per_process import run_per_hand  # noqa: E402  (tests/benchmarks is the script's folder)
 
 
 def _object(workdir: Path) -> Path:
@@ -61,21 +63,32 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
     sdf = rec.sdf(ta)
     # warm-up: a few iterations so one-off costs (allocator, first kernels) are not timed
     optimize_grasps(model, pts, sdf, maps, cfg.with_(iterations=3, penetration_iterations=1))
-    prof = cProfile.Profile()
     if ta.device.type == "cuda":
         torch.cuda.synchronize()
         torch.cuda.reset_peak_memory_stats()
     t0 = time.perf_counter()
-    prof.enable()
-    res = optimize_grasps(model, pts, sdf, maps, cfg)
-    prof.disable()
+    res = optimize_grasps(model, pts, sdf, maps, cfg)  # the timed run: no profiler attached
     if ta.device.type == "cuda":
         torch.cuda.synchronize()
     wall = time.perf_counter() - t0
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    # where the time goes: our functions (cProfile) and torch's operators (torch.profiler),
+    # on a separate run of 20 + 5 iterations
+    short = cfg.with_(iterations=20, penetration_iterations=5)
+    prof = cProfile.Profile()
+    prof.enable()
+    optimize_grasps(model, pts, sdf, maps, short)
+    prof.disable()
     s = io.StringIO()
-    pstats.Stats(prof, stream=s).sort_stats("tottime").print_stats(20)
+    pstats.Stats(prof, stream=s).sort_stats("cumulative").print_stats(25)
+    from torch.profiler import ProfilerActivity, profile
+
+    with profile(activities=[ProfilerActivity.CPU]) as tp:
+        optimize_grasps(model, pts, sdf, maps, short)
     prof_path = workdir / f"optimize_profile_{Path(hand).stem}.txt"
-    prof_path.write_text(s.getvalue())
+    prof_path.write_text(f"{hand}: {grasps} grasps, 20 + 5 iterations, {threads} thread(s)\n\n"
+                         + s.getvalue() + "\n\ntorch operators\n"
+                         + tp.key_averages().table(sort_by="self_cpu_time_total", row_limit=30))
     row = {
         "hand": hand,
         "device": str(ta.device),
@@ -89,7 +102,7 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
         "wall_s": round(wall, 2),
         "s_per_64_grasps": round(wall * 64 / grasps, 2),
         "ms_per_iteration": round(1e3 * wall / (iterations + cfg.penetration_iterations), 2),
-        "peak_rss_mib": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024, 1),
+        "peak_rss_mib": round(rss, 1),
         "best_energy": float(res.energy.min()),
         "profile": str(prof_path),
     }
@@ -116,18 +129,14 @@ def main(argv=None) -> int:
     from cedex.hands.registry import builtin_names
 
     _object(workdir)
-    rows = []
-    for h in a.hands or builtin_names():
-        cmd = [sys.executable, __file__, "--one", h, "--threads", str(a.threads), "--device", a.device,
-               "--iterations", str(a.iterations), "--grasps", str(a.grasps), "--out", a.out]
-        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]
-        r = json.loads(out)
-        rows.append(r)
-        print(f"{r['hand']:<14} {r['grasps']} grasps x {r['iterations']} it: {r['wall_s']:6.2f} s "
-              f"({r['ms_per_iteration']:.1f} ms/it), peak RSS {r['peak_rss_mib']:.0f} MiB, "
-              f"P={r['surface_points']} pairs={r['keypoint_pairs']}  [{r['device']}, {r['threads']} thread(s)]", flush=True)
-    Path(a.out).write_text(json.dumps(rows, indent=2))
-    print(f"wrote {a.out}")
+    def describe(r):
+        return (f"{r['hand']:<14} {r['grasps']} grasps x {r['iterations']} it: {r['wall_s']:6.2f} s "
+                f"({r['ms_per_iteration']:.1f} ms/it), peak RSS {r['peak_rss_mib']:.0f} MiB, "
+                f"P={r['surface_points']} pairs={r['keypoint_pairs']}  [{r['device']}, {r['threads']} thread(s)]")
+
+    run_per_hand(__file__, a.hands or builtin_names(),
+                 ["--threads", str(a.threads), "--device", a.device, "--iterations", str(a.iterations),
+                  "--grasps", str(a.grasps), "--out", a.out], describe, a.out)
     return 0
 
 

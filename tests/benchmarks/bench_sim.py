@@ -23,10 +23,11 @@ import json
 import os
 import pstats
 import resource
-import subprocess
 import sys
 import time
 from pathlib import Path
+
+from per_process import run_per_hand  # noqa: E402  (tests/benchmarks is the script's folder)
 
 DEFAULT_OBJECTS = ("cube_m", "cylinder_m", "sphere_m", "box_m")
 FALLBACK_SPECS = {"allegro": "tests/hand_specs/allegro_urdf.yaml", "shadow": "tests/hand_specs/shadow_urdf.yaml",
@@ -189,19 +190,14 @@ def main(argv=None) -> int:
         return 0
     for obj in a.objects:
         object_file(obj, workdir)
-    rows = []
-    for h in a.hands:
-        spec = resolve_hand(h)
-        cmd = [sys.executable, __file__, "--one", spec, "--objects", *a.objects, "--grasps", str(a.grasps),
-               "--out", a.out, "--workdir", str(workdir)]
-        out = subprocess.run(cmd, capture_output=True, text=True, check=True).stdout.strip().splitlines()[-1]
-        r = json.loads(out)
-        rows.append(r)
-        print(f"{r['hand']:<14} {r['grasps']} grasps on {len(r['objects'])} objects: {r['cpu_s']:.1f} CPU s -> "
-              f"{r['grasps_per_s_per_core']:.2f} grasps/s/core ({r['us_per_physics_step']:.0f} us/physics step), "
-              f"success {100 * r['success_rate']:.0f} % (strict {100 * r['success_rate_strict']:.0f} %)", flush=True)
-    Path(a.out).write_text(json.dumps(rows, indent=2))
-    print(f"wrote {a.out}")
+    def describe(r):
+        return (f"{r['hand']:<14} {r['grasps']} grasps on {len(r['objects'])} objects: {r['cpu_s']:.1f} CPU s -> "
+                f"{r['grasps_per_s_per_core']:.2f} grasps/s/core ({r['us_per_physics_step']:.0f} us/physics step), "
+                f"success {100 * r['success_rate']:.0f} % (strict {100 * r['success_rate_strict']:.0f} %)")
+
+    run_per_hand(__file__, [resolve_hand(h) for h in a.hands],
+                 ["--objects", *a.objects, "--grasps", str(a.grasps), "--out", a.out, "--workdir", str(workdir)],
+                 describe, a.out)
     return 0
 
 

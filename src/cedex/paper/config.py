@@ -18,6 +18,7 @@ from typing import Any
 import yaml
 
 from ..errors import InputError
+from ..overrides import apply_overrides
 
 #: the evaluation settings: name -> (alignment, physics_losses). "main" is the full method
 #: (Table I, and the "with alignment" / "all" rows of Tables III and IV).
@@ -297,18 +298,5 @@ def load_config(path: str | Path | None, overrides: list[str] | tuple[str, ...] 
         if not isinstance(data, dict):
             raise InputError(p, "paper", "a mapping of settings", type(data).__name__)
     data = json.loads(json.dumps(data))  # a deep copy
-    for item in overrides:
-        key, eq, value = item.partition("=")
-        if not eq or not key:
-            raise InputError(None, "--set", "KEY=VALUE", item)
-        node = data
-        parts = key.removeprefix("paper.").split(".")
-        for k in parts[:-1]:
-            nxt = node.get(k)
-            if nxt is None:
-                nxt = node[k] = {}
-            if not isinstance(nxt, dict):
-                raise InputError(path, f"paper.{k}", "a mapping (for --set " + key + ")", nxt)
-            node = nxt
-        node[parts[-1]] = yaml.safe_load(value)
+    apply_overrides(data, [item.removeprefix("paper.") for item in overrides])
     return config_from_dict(data, path)
