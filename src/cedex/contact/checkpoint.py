@@ -146,8 +146,14 @@ def load_checkpoint(path: str | Path | None = None, expect: ContactConfig | Mode
                 raise InputError(path, f"model.{k}", f"a checkpoint built for model.{k} = {a[k]} (the configuration given); "
                                  "it was built for another configuration", b.get(k))
     model = ContactCVAE(cfg.model)
+    state = dict(ck["state_dict"]) if isinstance(ck.get("state_dict"), dict) else ck.get("state_dict")
+    if isinstance(state, dict):
+        # checkpoints from before the fitted sampling prior sample from N(0, I)
+        for k, v in model.state_dict().items():
+            if k.startswith("prior_") and k not in state:
+                state[k] = v
     try:
-        model.load_state_dict(ck["state_dict"], strict=True)
+        model.load_state_dict(state, strict=True)
     except (RuntimeError, KeyError) as e:
         raise InputError(path, "state_dict", f"weights of the model {want_hash[:12]}", str(e).splitlines()[0]) from None
     model.eval()

@@ -118,6 +118,7 @@ class TrainConfig:
     lambda_kl: float = 1e-4
     kl_anneal_fraction: float = 0.3
     augment_rotation: bool = True
+    fit_prior: bool = True  # sample from a Gaussian fitted to the training posteriors (cedex.contact.prior)
     holdout_objects: tuple[str, ...] = ()
     val_fraction: float = 0.15
     eval_every: int = 200

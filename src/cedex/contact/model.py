@@ -147,6 +147,11 @@ class ContactCVAE(nn.Module):
         self.contact_decoder = ContactDecoder(C, cfg.decoder_hidden, cfg.latent_contact, cfg.decoder_tokens)
         self.part_encoder = PartEncoder(C, cfg.part_pool_hidden, P, cfg.latent_part)
         self.part_decoder = PartDecoder(C, cfg.decoder_hidden, P, cfg.latent_part, cfg.part_tokens)
+        # the latent prior samples are drawn from: z = mean + chol @ eps, eps ~ N(0, I). N(0, I)
+        # (the training prior) until fit_latent_prior replaces it by the aggregate posterior
+        for name, z in (("c", cfg.latent_contact), ("p", cfg.latent_part)):
+            self.register_buffer(f"prior_{name}_mean", torch.zeros(z))
+            self.register_buffer(f"prior_{name}_chol", torch.eye(z))
         self.reset_parameters()
 
     def reset_parameters(self) -> None:
@@ -225,10 +230,20 @@ class ContactCVAE(nn.Module):
         return c, p
 
     def sample_latents(self, k: int, generator: torch.Generator, dtype=torch.float32, device="cpu"):
-        """z_c (1, k, Zc), z_p (1, k, Zp) ~ N(0, I), drawn in that order."""
-        z_c = torch.randn((1, k, self.cfg.latent_contact), generator=generator, dtype=dtype, device=device)
-        z_p = torch.randn((1, k, self.cfg.latent_part), generator=generator, dtype=dtype, device=device)
-        return z_c, z_p
+        """z_c (1, k, Zc), z_p (1, k, Zp) from the sampling prior (N(0, I) unless fitted), the
+        standard normal draws taken in that order."""
+        e_c = torch.randn((1, k, self.cfg.latent_contact), generator=generator, dtype=dtype, device=device)
+        e_p = torch.randn((1, k, self.cfg.latent_part), generator=generator, dtype=dtype, device=device)
+
+        def warp(e, mean, chol):
+            return mean.to(e) + e @ chol.to(e).T
+
+        return warp(e_c, self.prior_c_mean, self.prior_c_chol), warp(e_p, self.prior_p_mean, self.prior_p_chol)
+
+    @property
+    def prior_fitted(self) -> bool:
+        z = self.prior_c_mean
+        return bool(z.abs().sum() > 0 or (self.prior_c_chol - torch.eye(len(z), device=z.device)).abs().sum() > 0)
 
     @torch.no_grad()
     def decode(self, feat: torch.Tensor, z_c: torch.Tensor, z_p: torch.Tensor):

@@ -31,6 +31,7 @@ from .config import ContactConfig, _plain, model_hash
 from .data import BatchSampler, contact_mean, data_hash, expand_data_args, load_objects, split_objects
 from .evaluate import acceptance, evaluate, reconstruction
 from .model import ContactCVAE, parameter_count
+from .prior import fit_latent_prior
 
 log = logging.getLogger("cedex.contact.train")
 
@@ -205,6 +206,10 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
     seconds = time.perf_counter() - t0
     model.eval()
     model.to("cpu")
+    prior = None
+    if tc.fit_prior:
+        prior = fit_latent_prior(model, train_objs)
+        log.info("sampling prior fitted to the aggregate posterior of %d training maps: %s", n_train_maps, json.dumps(prior))
     report = evaluate(model, eval_objs, mean_c, cfg.eval)
     report["held_out"] = bool(held)
     report["acceptance"] = acceptance(report)
@@ -213,6 +218,7 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
         "contact_mean": mean_c, "steps": total, "seconds": seconds, "steps_per_s": total / seconds,
         "maps_per_step": per_step, "steps_per_epoch": steps_per_epoch, "parameters": n_params,
         "torch": str(torch.__version__), "threads": torch.get_num_threads(), "machine": platform.machine(),
+        "prior": prior or "standard normal",
     }
     held_ids = {o.object_id for o in held}
     data_files = [{"name": Path(o.path).name, "object_id": o.object_id, "sha256": o.sha256, "maps": o.n_maps,
