@@ -199,3 +199,32 @@ def test_faint_map_keeps_its_strongest_pairs():
     assert torch.all(w_faint[kept] > 0.5 * w_all.max())  # only the upper half of its peak
     assert int(kept.sum()) == int((w_all > 0.5 * w_all.max()).sum())
     assert int((w_strong > 0).sum()) == int(((strong.contact[:, None] * strong.part) > 0.05).sum())
+
+
+def test_per_map_contact_loss_equals_the_union_evaluation():
+    """contact_loss evaluates each map's grasps on that map's pairs only; the result equals
+    the weighted mean over the union of pairs (zero weights elsewhere), in any grasp order."""
+    from cedex.hands.model import HandModel
+    from cedex.optimize.energies import contact_loss
+    from cedex.optimize.init import initial_poses
+    from cedex.seeding import torch_generator
+
+    m = HandModel.load("allegro", F64)
+    gen = torch.Generator().manual_seed(1)
+    R = 0.04
+    pts = fibonacci_sphere(512) * R
+    mapping = [(p.name, p.human) for p in m.spec.parts]
+    maps = []
+    for k in range(3):
+        centre = torch.nn.functional.normalize(torch.randn(3, generator=gen, dtype=torch.float64), dim=0)
+        c = (1 - torch.acos((pts / R @ centre).clamp(-1, 1)) / 0.6).clamp(0, 1)
+        part = torch.softmax(3 * torch.randn(512, 16, generator=gen, dtype=torch.float64), dim=-1)
+        maps.append(align_contacts(pts, c, part, mapping))
+    map_of = torch.tensor([2, 0, 1, 0, 2, 1, 1])  # not grouped: the order is restored
+    t = build_contact_targets(m, pts, maps, map_of, 0.05)
+    assert sum(len(p) for _, p, _ in t.groups) < 3 * t.points.shape[0]  # each map has fewer pairs than the union
+    pos0, rot0, q0 = initial_poses(m, pts, len(map_of), torch_generator(0, "t"))
+    pose = m.forward(pos0, rot0, q0)
+    d = m.part_sdf_pairs(pose, t.points, t.part)  # (B, U) over the union
+    want = (t.weights * d.abs()).sum(-1) / t.weights.sum(-1)
+    assert torch.allclose(contact_loss(m, pose, t), want, rtol=1e-10, atol=1e-12)

@@ -19,15 +19,17 @@ class ContactTargets:
     """The contact loss's pairs for a batch: each grasp weighs the union of pairs by its own map.
 
     points: (U, 3) object points; part: (U,) robot part of each pair; weights: (B, U)
-    c^r_k p^r_kb of the grasp's contact map (0 for pairs of other maps); table: the
-    padded shape table of ``part`` (reused every iteration).
+    c^r_k p^r_kb of the grasp's contact map (0 for pairs of other maps). ``groups`` holds,
+    per contact map, its grasps, its own pairs (into the union) and their padded shape
+    table: the loss evaluates a grasp on its map's pairs only, K times fewer than the union.
     """
 
     points: torch.Tensor
     part: torch.Tensor
     point_index: torch.Tensor
     weights: torch.Tensor
-    table: tuple[torch.Tensor, torch.Tensor]
+    groups: list[tuple[torch.Tensor, torch.Tensor, object]]  # (grasps (Bk,), pairs (Uk,), pair table)
+    order: torch.Tensor  # (B,) position of each grasp in the concatenation of the groups' grasps
 
 
 def build_contact_targets(
@@ -52,20 +54,42 @@ def build_contact_targets(
     weights_per_map = w_maps[:, k_idx, b_idx]  # (K, U)
     ta = model.tensor_args
     part = b_idx.to(ta.device)
+    map_of_grasp = map_of_grasp.cpu()
+    groups, members = [], []
+    for k in range(len(maps)):
+        grasps = torch.nonzero(map_of_grasp == k).squeeze(1)
+        if grasps.numel() == 0:
+            continue
+        pairs = torch.nonzero(weights_per_map[k] > 0).squeeze(1)
+        groups.append((grasps.to(ta.device), pairs.to(ta.device), model.shapes.pair_table(part[pairs.to(ta.device)])))
+        members.append(grasps)
+    order = torch.empty(len(map_of_grasp), dtype=torch.long)
+    order[torch.cat(members)] = torch.arange(len(map_of_grasp))
     return ContactTargets(
         points=ta.tensor(object_points[k_idx]),
         part=part,
         point_index=k_idx.to(ta.device),
         weights=ta.tensor(weights_per_map)[map_of_grasp.to(ta.device)],
-        table=model.shapes.pair_table(part),
+        groups=groups,
+        order=order.to(ta.device),
     )
 
 
 def contact_loss(model: HandModel, pose: HandPose, targets: ContactTargets) -> torch.Tensor:
-    """L_c = sum_k c_k sum_b p_kb |SDF_b(o_k)|, normalised by the map's total weight (metres)."""
-    d = model.part_sdf_pairs(pose, targets.points, targets.part, targets.table)  # (B, U)
-    w = targets.weights
-    return (w * d.abs()).sum(-1) / w.sum(-1).clamp_min(1e-9)
+    """L_c = sum_k c_k sum_b p_kb |SDF_b(o_k)|, normalised by the map's total weight (metres).
+
+    One evaluation per contact map, on that map's grasps and pairs (a loop over maps, not grasps).
+    """
+    out = []
+    for grasps, pairs, table in targets.groups:
+        links = pose.links.index_select(0, grasps)
+        w = targets.weights.index_select(0, grasps).index_select(1, pairs)  # (Bk, Uk)
+        if pairs.numel() == 0:
+            out.append(links.new_zeros(len(grasps)))
+            continue
+        d = model.shapes.pair_sdf(links, targets.points.index_select(0, pairs), targets.part.index_select(0, pairs), table)
+        out.append((w * d.abs()).sum(-1) / w.sum(-1).clamp_min(1e-9))
+    return torch.cat(out).index_select(0, targets.order)
 
 
 def spf(d: torch.Tensor, threshold: float, eta: float) -> torch.Tensor:
