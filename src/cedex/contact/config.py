@@ -54,7 +54,7 @@ class ModelConfig:
     fourier_bands: int = 4
     decoder_tokens: int = 8
     part_tokens: int = 8
-    latent_contact: int = 8
+    latent_contact: int = 16
     latent_part: int = 8
     encoder_hidden: int = 64
     decoder_hidden: int = 64
@@ -113,7 +113,7 @@ class TrainConfig:
     lr_final_fraction: float = 0.1
     weight_decay: float = 0.0
     grad_clip: float = 1.0
-    contact_weight: float = 2.0
+    contact_weight: float = 0.0  # 0: the design's plain L1
     lambda_part: float = 0.1
     lambda_kl: float = 1e-4
     kl_anneal_fraction: float = 0.3
