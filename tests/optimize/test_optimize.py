@@ -123,3 +123,21 @@ def test_same_seed_same_bytes(tmp_path):
 
     g = read_grasps(tmp_path / "a.h5")
     assert g.count == 2 and g.q.shape == (2, 3) and set(g.energy_terms) == {"contact", "spf", "erf", "srf", "joint_limit"}
+
+
+def test_penetration_phase_learning_rate_scale():
+    """The penetration phase's step size follows penetration_lr_scale: from the initial poses
+    (fingers in the cube or in each other), 10 penetration-only steps move the wrist further
+    with a scale of 1 than with the default (lr_final_fraction, 0.1); a scale near 0 leaves it."""
+    ta = TensorArgs(dtype=torch.float64)
+    model = HandModel.load("tests/hand_specs/gripper2.yaml", ta)
+    shape = Cube()
+    pts = shape.surface(1024)
+    contact, part = opposing_maps(pts)
+    maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    moved = {}
+    for scale in (1e-9, None, 1.0):
+        cfg = OptimizeConfig(n_init=4, top_k=4, iterations=0, penetration_iterations=10, penetration_lr_scale=scale)
+        res = optimize_grasps(model, pts, shape, maps, cfg, seed_keys=("g",))
+        moved[scale] = float(np.abs(res.wrist_pos - res.init_wrist_pos[res.init_index]).max())
+    assert moved[1e-9] < 1e-6 < moved[None] < moved[1.0]

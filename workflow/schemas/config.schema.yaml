@@ -201,6 +201,13 @@ properties:
       iterations: {$ref: "#/$defs/nonnegint"}
       penetration_iterations: {$ref: "#/$defs/nonnegint"}
       penetration_probe_points: {$ref: "#/$defs/posint"}
+      penetration_probe_candidates:
+        $ref: "#/$defs/posint"
+        description: object probe points per grasp tested against the hand (broad phase)
+      penetration_lr_scale:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        description: learning rates of the penetration phase / the main ones (null = lr_final_fraction)
       hand_points: {type: [integer, "null"], minimum: 1}
       top_k:
         $ref: "#/$defs/posint"

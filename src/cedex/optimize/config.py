@@ -42,6 +42,7 @@ class OptimizeConfig:
     penetration_iterations: int = 30
     penetration_probe_points: int = 512
     penetration_probe_candidates: int = 96  # probe points per grasp tested against the hand (broad phase)
+    penetration_lr_scale: float | None = None  # the penetration phase's learning rates / the main ones (None: lr_final_fraction)
     hand_points: int | None = 1024  # hand surface points of the physics losses (None: all)
     top_k: int = 8
     lr_position: float = 3e-3

@@ -173,7 +173,8 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     # One pose per step: the full energy of that pose is only recorded (no graph).
     probe = _object_probe(model, object_points, cfg.penetration_probe_points)
     subset = energy.points.index
-    opt = _adam(params, cfg, scale=cfg.lr_final_fraction)
+    scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
+    opt = _adam(params, cfg, scale=scale)
     for _ in range(cfg.penetration_iterations):
         pose = model.forward(pos, rot6d_to_matrix(rot6), q)
         d = energy.sdf.query(model.surface_positions(pose))  # every hand point, not the subset
