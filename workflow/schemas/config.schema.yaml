@@ -140,6 +140,7 @@ properties:
           lambda_kl: {$ref: "#/$defs/nonnegnum"}
           kl_anneal_fraction: {$ref: "#/$defs/fraction"}
           augment_rotation: {type: boolean}
+          fit_prior: {type: boolean, description: "sample from a Gaussian fitted to the training posteriors"}
           holdout_objects: {type: array, items: {type: string}}
           val_fraction: {type: number, minimum: 0, exclusiveMaximum: 1}
           eval_every: {$ref: "#/$defs/posint"}
