@@ -23,7 +23,7 @@ from ..rotations import rot6d_to_matrix
 @dataclass(frozen=True)
 class HumanEnergyWeights:
     touch: float = 5.0
-    closure: float = 0.01
+    closure: float = 0.03  # 0.01 before: see docs/human_synthesis.md
     posture: float = 0.01
     spf: float = 0.01
     erf: float = 2.0
