@@ -20,15 +20,16 @@ class ContactTargets:
 
     points: (U, 3) object points; part: (U,) robot part of each pair; weights: (B, U)
     c^r_k p^r_kb of the grasp's contact map (0 for pairs of other maps). ``groups`` holds,
-    per contact map, its grasps, its own pairs (into the union) and their padded shape
-    table: the loss evaluates a grasp on its map's pairs only, K times fewer than the union.
+    per contact map, its grasps and its own pairs, gathered once: points (Uk, 3), parts
+    (Uk,), weights (Bk, Uk) and their padded shape table; the loss evaluates a grasp on its
+    map's pairs only, K times fewer than the union.
     """
 
     points: torch.Tensor
     part: torch.Tensor
     point_index: torch.Tensor
     weights: torch.Tensor
-    groups: list[tuple[torch.Tensor, torch.Tensor, object]]  # (grasps (Bk,), pairs (Uk,), pair table)
+    groups: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, object]]  # grasps, points, parts, weights, table
     order: torch.Tensor  # (B,) position of each grasp in the concatenation of the groups' grasps
 
 
@@ -54,22 +55,25 @@ def build_contact_targets(
     weights_per_map = w_maps[:, k_idx, b_idx]  # (K, U)
     ta = model.tensor_args
     part = b_idx.to(ta.device)
+    points = ta.tensor(object_points[k_idx])
+    weights = ta.tensor(weights_per_map)[map_of_grasp.to(ta.device)]  # (B, U)
     map_of_grasp = map_of_grasp.cpu()
     groups, members = [], []
     for k in range(len(maps)):
         grasps = torch.nonzero(map_of_grasp == k).squeeze(1)
         if grasps.numel() == 0:
             continue
-        pairs = torch.nonzero(weights_per_map[k] > 0).squeeze(1)
-        groups.append((grasps.to(ta.device), pairs.to(ta.device), model.shapes.pair_table(part[pairs.to(ta.device)])))
+        pairs = torch.nonzero(weights_per_map[k] > 0).squeeze(1).to(ta.device)
+        g = grasps.to(ta.device)
+        groups.append((g, points[pairs], part[pairs], weights[g][:, pairs], model.shapes.pair_table(part[pairs])))
         members.append(grasps)
     order = torch.empty(len(map_of_grasp), dtype=torch.long)
     order[torch.cat(members)] = torch.arange(len(map_of_grasp))
     return ContactTargets(
-        points=ta.tensor(object_points[k_idx]),
+        points=points,
         part=part,
         point_index=k_idx.to(ta.device),
-        weights=ta.tensor(weights_per_map)[map_of_grasp.to(ta.device)],
+        weights=weights,
         groups=groups,
         order=order.to(ta.device),
     )
@@ -81,13 +85,11 @@ def contact_loss(model: HandModel, pose: HandPose, targets: ContactTargets) -> t
     One evaluation per contact map, on that map's grasps and pairs (a loop over maps, not grasps).
     """
     out = []
-    for grasps, pairs, table in targets.groups:
-        links = pose.links.index_select(0, grasps)
-        w = targets.weights.index_select(0, grasps).index_select(1, pairs)  # (Bk, Uk)
-        if pairs.numel() == 0:
-            out.append(links.new_zeros(len(grasps)))
+    for grasps, points, part, w, table in targets.groups:
+        if part.numel() == 0:
+            out.append(pose.links.new_zeros(len(grasps)))
             continue
-        d = model.shapes.pair_sdf(links, targets.points.index_select(0, pairs), targets.part.index_select(0, pairs), table)
+        d = model.shapes.pair_sdf(pose.links.index_select(0, grasps), points, part, table)  # (Bk, Uk)
         out.append((w * d.abs()).sum(-1) / w.sum(-1).clamp_min(1e-9))
     return torch.cat(out).index_select(0, targets.order)
 
