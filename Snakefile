@@ -5,6 +5,7 @@
 #
 # objects -> [human grasps -> contact CVAE training] -> contact maps -> optimize (hand x shard)
 #         -> filter (hand x shard) -> stats -> package (dataset + card, checked) -> audit -> all
+# The paper's tables are a separate target: snakemake --cores 2 paper_tables (docs/paper_tables.md)
 from snakemake.utils import min_version
 
 min_version("9.0")
@@ -22,6 +23,7 @@ include: "workflow/rules/filter.smk"
 include: "workflow/rules/stats.smk"
 include: "workflow/rules/package.smk"
 include: "workflow/rules/audit.smk"
+include: "workflow/rules/paper.smk"
 
 
 rule all:

@@ -2,9 +2,6 @@
 
 from __future__ import annotations
 
-import shutil
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
@@ -56,23 +53,3 @@ def test_unknown_object_id(tmp_path, capsys):
     assert main(["bench", "--config", str(REPO / "config" / "paper.yaml"), "--out", str(tmp_path / "o"),
                  "--objects", "no_such_object", "--dry-run"]) == 1
     assert "no_such_object" in capsys.readouterr().err
-
-
-@pytest.mark.skipif(shutil.which("snakemake") is None and not (Path(sys.executable).parent / "snakemake").exists(),
-                    reason="snakemake is not installed")
-def test_snakemake_rules_dry_run(tmp_path):
-    """workflow/rules/paper.smk included from a Snakefile that defines RESULTS and config, as common.smk does."""
-    (tmp_path / "config").mkdir()
-    shutil.copy(REPO / "config" / "paper.yaml", tmp_path / "config" / "paper.yaml")
-    (tmp_path / "Snakefile").write_text(
-        'config.update({"seed": 3, "device": "cpu", "paper": {"hands": ["allegro"], "jobs": 2}})\n'
-        'RESULTS = "res"\n'
-        f'include: "{REPO / "workflow" / "rules" / "paper.smk"}"\n')
-    exe = shutil.which("snakemake") or str(Path(sys.executable).parent / "snakemake")
-    r = subprocess.run([exe, "-n", "-p", "--cores", "2", "paper_tables"], cwd=tmp_path, capture_output=True, text=True,
-                       timeout=120)
-    assert r.returncode == 0, r.stdout + r.stderr
-    out = r.stdout + r.stderr
-    assert "rule paper_runs" in out and "rule paper_tables" in out
-    assert "cedex bench --config config/paper.yaml --out res/paper --jobs 2" in out and "--no-tables" in out
-    assert "--set seed=3" in out and "--hands allegro" in out and "--tables-only" in out

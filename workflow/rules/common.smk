@@ -313,3 +313,26 @@ def _card_flags():
     if "pretty_name" in DATASET:
         flags.append(f"--pretty-name {shlex.quote(DATASET['pretty_name'])}")
     return " ".join(flags)
+
+
+# The paper's tables (workflow/rules/paper.smk)
+_PAPER = config.get("paper") or {}
+PAPER_CONFIG = _PAPER.get("config", "config/paper.yaml")
+PAPER_OUT = f"{RESULTS}/paper"
+PAPER_JOBS = int(_PAPER.get("jobs", 2))
+
+
+def paper_flags():
+    """`cedex bench` flags from the workflow's seed and device and the optional `paper:` section."""
+    flags = []
+    if "seed" in config:
+        flags.append(f"--set seed={int(config['seed'])}")
+    if config.get("device"):
+        flags.append(f"--set device={config['device']}")
+    for key, opt in (("objects", "--objects"), ("hands", "--hands"), ("ablation_hands", "--ablation-hands")):
+        if _PAPER.get(key):
+            values = " ".join(shlex.quote(str(x)) for x in _PAPER[key])
+            flags.append(f"{opt} {values}")
+    for item in _PAPER.get("set", []):
+        flags.append(f"--set {shlex.quote(str(item))}")
+    return " ".join(flags)

@@ -1,6 +1,6 @@
 # The paper's tables (docs/paper_tables.md): `snakemake --cores N paper_tables`.
-# Include from the Snakefile after common.smk:   include: "workflow/rules/paper.smk"
-# Uses RESULTS and config from common.smk. Optional config key `paper:` (all entries optional):
+# Included by the Snakefile (after common.smk); not part of `all`.
+# Uses PAPER_CONFIG, PAPER_OUT and paper_flags() from common.smk. Optional config key `paper:` (all entries optional):
 #   paper:
 #     config: config/paper.yaml      # the bench settings
 #     objects: [cube_s, pb_mug]      # object ids instead of the paper config's split
@@ -14,27 +14,6 @@
 # resumable unit by unit: a rerun after a failure or a kill redoes only what is missing) and
 # writes units.json; paper_tables (local) aggregates the finished units into the tables.
 
-_PAPER = config.get("paper") or {}
-PAPER_CONFIG = _PAPER.get("config", "config/paper.yaml")
-PAPER_OUT = f"{RESULTS}/paper"
-
-
-def _paper_flags():
-    import shlex
-
-    flags = []
-    if "seed" in config:
-        flags.append(f"--set seed={int(config['seed'])}")
-    if config.get("device"):
-        flags.append(f"--set device={config['device']}")
-    for key, opt in (("objects", "--objects"), ("hands", "--hands"), ("ablation_hands", "--ablation-hands")):
-        if _PAPER.get(key):
-            flags.append(opt + " " + " ".join(shlex.quote(str(x)) for x in _PAPER[key]))
-    for item in _PAPER.get("set", []):
-        flags.append("--set " + shlex.quote(str(item)))
-    return " ".join(flags)
-
-
 rule paper_runs:
     input:
         config=PAPER_CONFIG,
@@ -45,9 +24,9 @@ rule paper_runs:
     benchmark:
         "benchmarks/paper/runs.tsv"
     params:
-        out=PAPER_OUT,
-        flags=_paper_flags(),
-    threads: int(_PAPER.get("jobs", 2))
+        out=lambda wildcards, output: os.path.dirname(output[0]),
+        flags=paper_flags(),
+    threads: PAPER_JOBS
     resources:
         mem_mb=lambda wildcards, threads: 2500 * threads,
     conda:
@@ -70,8 +49,8 @@ rule paper_tables:
     benchmark:
         "benchmarks/paper/tables.tsv"
     params:
-        out=PAPER_OUT,
-        flags=_paper_flags(),
+        out=lambda wildcards, output: os.path.dirname(output[0]),
+        flags=paper_flags(),
     localrule: True
     conda:
         "../envs/cedex.yaml"
