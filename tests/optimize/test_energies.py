@@ -228,3 +228,19 @@ def test_per_map_contact_loss_equals_the_union_evaluation():
     d = m.part_sdf_pairs(pose, t.points, t.part)  # (B, U) over the union
     want = (t.weights * d.abs()).sum(-1) / t.weights.sum(-1)
     assert torch.allclose(contact_loss(m, pose, t), want, rtol=1e-10, atol=1e-12)
+
+
+def test_batched_srf_equals_a_loop_over_grasps_and_pairs():
+    """SRF of a batch (point-major keypoint gathers) equals a plain per-grasp, per-pair sum."""
+    m = HandModel.load("allegro", F64)
+    gen = torch.Generator().manual_seed(4)
+    B = 4
+    q = m.lower + (m.upper - m.lower) * torch.rand(B, m.dof, generator=gen, dtype=torch.float64)
+    pose = pose_at(m, [0, 0, 0], q)
+    batched = srf(m, pose)
+    kp = m.keypoints(pose)
+    r = m.keypoint_radius
+    for b in range(B):
+        total = sum(max(0.0, float(r[i] + r[j] - (kp[b, i] - kp[b, j]).norm())) for i, j in m.keypoint_pairs.tolist())
+        assert float(batched[b]) == pytest.approx(total / len(m.part_names), abs=1e-12)
+    assert float(batched.max()) > 0  # random joint values make some links overlap

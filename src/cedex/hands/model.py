@@ -170,12 +170,13 @@ class HandModel:
         self.keypoint_link = torch.as_tensor(
             np.concatenate(kl) if kl else np.zeros(0, dtype=np.int64), dtype=torch.long, device=ta.device
         )
+        self._layouts: dict[tuple, tuple] = {}
         self.keypoint_pairs = self._keypoint_pairs()  # (Q, 2)
         self._surface_segments = self._segments(self.surface_link)
         self.surface = SurfacePoints(self.surface_local, self.surface_normals_local, self.surface_link,
                                      self.surface_part, tuple(self._surface_segments))
         self._subsets: dict[int, SurfacePoints] = {}
-        self._keypoint_segments = self._segments(self.keypoint_link)
+        self._keypoint_segments = tuple(self._segments(self.keypoint_link))
 
         # ---------------------------------------------------------------- palm
         self.palm_center = ta.tensor(spec.palm_center)
@@ -331,16 +332,42 @@ class HandModel:
         ends = np.concatenate([cuts, [li.size]])
         return [(int(li[a]), int(a), int(b)) for a, b in zip(starts, ends)]
 
+    def _layout(self, segments) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
+        """The padded layout of link-sorted points, built once per segment table: the links
+        that hold points (S,), each point's slot in an (S * Pmax) array (P,), each point's
+        row in those S links (P,), and Pmax."""
+        key = tuple(segments)
+        lay = self._layouts.get(key)
+        if lay is None:
+            dev = self.tensor_args.device
+            pmax = max(b - a for _, a, b in key)
+            slot = torch.cat([s * pmax + torch.arange(b - a) for s, (_, a, b) in enumerate(key)])
+            row = torch.cat([torch.full((b - a,), s, dtype=torch.long) for s, (_, a, b) in enumerate(key)])
+            lay = (torch.tensor([li for li, _, _ in key], dtype=torch.long, device=dev), slot.to(dev), row.to(dev), pmax)
+            self._layouts[key] = lay
+        return lay
+
     def _apply(self, pose: HandPose, local: torch.Tensor, segments, direction: bool = False) -> torch.Tensor:
-        """Link-frame points (P, 3) -> (B, P, 3); one small matrix product per link, no gathers."""
-        R = pose.links[..., :3, :3]
-        out = []
-        for li, a, b in segments:
-            x = local[a:b] @ R[:, li].transpose(-1, -2)  # (B, n, 3)
-            out.append(x if direction else x + pose.links[:, li, None, :3, 3])
-        if not out:
-            return pose.links.new_zeros(pose.batch, 0, 3)
-        return torch.cat(out, dim=1)
+        """Link-frame points (P, 3) -> (B, P, 3), a view of a point-major (P, B, 3) tensor.
+
+        One batched product over the links that hold points (points padded to the longest
+        link), not one product per link: a (n, 3) @ (B, 3, 3) product per link runs as B
+        small matrix products each, and its many small operators cost more than the
+        arithmetic. Point-major rows make later gathers of points (SRF's keypoint pairs)
+        contiguous.
+        """
+        B = pose.batch
+        if not segments:
+            return pose.links.new_zeros(B, 0, 3)
+        links, slot, row, pmax = self._layout(segments)
+        S = links.numel()
+        padded = local.new_zeros(S * pmax, 3).index_copy_(0, slot, local).view(S, pmax, 3)
+        T = pose.links.index_select(1, links)  # (B, S, 4, 4)
+        rot_t = T[..., :3, :3].permute(1, 3, 0, 2).reshape(S, 3, B * 3)  # [s, j, (b, i)] = R[b, s, i, j]
+        x = torch.bmm(padded, rot_t).view(S * pmax, B, 3).index_select(0, slot)  # (P, B, 3)
+        if not direction:
+            x = x + T[..., :3, 3].transpose(0, 1).index_select(0, row)
+        return x.transpose(0, 1)
 
     def surface_points(self, pose: HandPose, points: SurfacePoints | None = None) -> tuple[torch.Tensor, torch.Tensor]:
         """Surface points (B, P, 3) and outward normals (B, P, 3) of ``points`` (default: all,

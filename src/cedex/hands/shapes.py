@@ -61,6 +61,7 @@ class ShapeSet:
         self.n_parts = n_parts
         ta = tensor_args
         self.shape_link = torch.tensor([l for l, _ in shapes], dtype=torch.long, device=ta.device)
+        self.shape_origin = ta.tensor(np.stack([g.origin for _, g in shapes]) if shapes else np.zeros((0, 4, 4)))
         self.groups: dict[str, _Group] = {}
         for kind in _KINDS:
             sel = [i for i, (_, g) in enumerate(shapes) if g.kind == kind]
@@ -113,6 +114,15 @@ class ShapeSet:
             for k in range(n_links)
         ]
 
+    def to_local(self, link_poses: torch.Tensor) -> torch.Tensor:
+        """Each shape's world-to-shape transform as a (4, 3) matrix: link_poses (B, L, 4, 4) -> (B, G, 4, 3).
+
+        ``[x, 1] @ M = R^T (x - t)`` for the shape's frame (R, t): one product per point,
+        no broadcast subtraction, and one small matrix per shape rather than per query."""
+        pose = link_poses.index_select(1, self.shape_link) @ self.shape_origin  # (B, G, 4, 4)
+        rot, pos = pose[..., :3, :3], pose[..., :3, 3]
+        return torch.cat([rot, -(pos[..., None, :] @ rot)], dim=-2)
+
     def shape_sdf(self, link_poses: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
         """Signed distance from every shape's surface.
 
@@ -126,12 +136,9 @@ class ShapeSet:
         out = link_poses.new_empty(B, self.n_shapes, N)
         ones = points.new_ones(points.shape[:-1] + (1,))
         xh = torch.cat([points, ones], dim=-1)[:, None]  # (B, 1, N, 4) homogeneous
+        to_local = self.to_local(link_poses)  # (B, G, 4, 3)
         for kind, g in self.groups.items():
-            pose = link_poses[:, g.link] @ g.origin  # (B, Gk, 4, 4)
-            rot, pos = pose[..., :3, :3], pose[..., :3, 3]
-            # x_local = R^T (x - t) = [x, 1] @ [[R], [-t^T R]]: one product, no broadcast subtraction
-            to_local = torch.cat([rot, -(pos[..., None, :] @ rot)], dim=-2)  # (B, Gk, 4, 3)
-            local = xh @ to_local  # (B, Gk, N, 3)
+            local = xh @ to_local.index_select(1, g.index)  # (B, Gk, N, 3)
             prm = g.params[None, :, None, :]
             if kind == "sphere":
                 d = sdf_sphere(local, prm[..., 0])
@@ -197,13 +204,14 @@ class ShapeSet:
         plan = plan if plan is not None else self.pair_table(part_idx)
         B = link_poses.shape[0]
         cols = [link_poses.new_full((B, 1), float("inf"))]
+        to_local = self.to_local(link_poses)  # (B, G, 4, 3), once for every kind
+        ones = points.new_ones(points.shape[:-1] + (1,))
+        xh = torch.cat([points, ones], dim=-1)  # (Q, 4) or (B, Q, 4) homogeneous
         for kind, (slots, qi, loc) in plan.groups.items():
             g = self.groups[kind]
-            pose = (link_poses[:, g.link] @ g.origin).index_select(1, loc)  # (B, T, 4, 4): each slot's shape
-            R = pose[..., :3, :3]  # (B, T, 3, 3)
-            x = points[qi] if points.dim() == 2 else points[:, qi]
-            rel = x - pose[..., :3, 3]  # (B, T, 3)
-            local = (rel[..., :, None] * R).sum(-2)  # R^T (x - t)
+            A = to_local.index_select(1, g.index.index_select(0, loc))  # (B, T, 4, 3): each slot's shape
+            x = xh.index_select(-2, qi)  # (T, 4) or (B, T, 4)
+            local = (x.expand(B, -1, -1)[..., None, :] @ A).squeeze(-2)  # (B, T, 3) = R^T (x - t)
             prm = g.params[loc][None]
             if kind == "sphere":
                 d = sdf_sphere(local, prm[..., 0])

@@ -141,13 +141,13 @@ def srf(model: HandModel, pose: HandPose) -> torch.Tensor:
     pairs = model.keypoint_pairs
     if pairs.numel() == 0:
         return pose.links[:, 0, 0, 0] * 0.0  # zero, still part of the graph
-    kp = model.keypoints(pose)  # (B, K, 3)
+    kp = model.keypoints(pose).transpose(0, 1)  # (K, B, 3): point-major rows, so the gathers are row copies
     i, j = pairs[:, 0].contiguous(), pairs[:, 1].contiguous()
     r = model.keypoint_radius
     # index_select: its backward is one index_add, cheaper than advanced indexing's index_put
-    dist = (kp.index_select(1, i) - kp.index_select(1, j)).norm(dim=-1)
-    pen = torch.relu(r[i] + r[j] - dist)
-    return pen.sum(-1) / len(model.part_names)
+    dist = (kp.index_select(0, i) - kp.index_select(0, j)).norm(dim=-1)  # (Q, B)
+    pen = torch.relu((r[i] + r[j])[:, None] - dist)
+    return pen.sum(0) / len(model.part_names)
 
 
 def joint_limit(model: HandModel, q: torch.Tensor) -> torch.Tensor:

@@ -69,7 +69,7 @@ class ContactEnergy:
 
     def terms(self, pos, rot6, q) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
         pose = self.model.forward(pos, rot6d_to_matrix(rot6), q)
-        d = self.sdf.query(self.model.surface_positions(pose, self.points))  # (B, P) object SDF at the hand surface
+        d = object_sdf_at(self.sdf, self.model.surface_positions(pose, self.points))  # (B, P) at the hand surface
         return self.terms_at(pose, d, q), d
 
     def terms_at(self, pose, d: torch.Tensor, q: torch.Tensor, srf_value: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
@@ -93,6 +93,15 @@ class ContactEnergy:
         if "srf" in self.active:
             e = e + w.srf * t["srf"]
         return e
+
+
+def object_sdf_at(sdf, points: torch.Tensor) -> torch.Tensor:
+    """The object SDF at hand points (B, P, 3) -> (B, P).
+
+    The hand model returns its points as a view of a point-major (P, B, 3) tensor; the
+    lookup reads that tensor as it lies (a (B, P, 3) reshape would copy it forward and back).
+    """
+    return sdf.query(points.transpose(0, 1)).transpose(0, 1)
 
 
 def _adam(params, cfg: OptimizeConfig, scale: float = 1.0):
@@ -177,7 +186,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     opt = _adam(params, cfg, scale=scale)
     for _ in range(cfg.penetration_iterations):
         pose = model.forward(pos, rot6d_to_matrix(rot6), q)
-        d = energy.sdf.query(model.surface_positions(pose))  # every hand point, not the subset
+        d = object_sdf_at(energy.sdf, model.surface_positions(pose))  # every hand point, not the subset
         inside_hand = torch.relu(-model.hand_sdf_candidates(pose, probe, cfg.penetration_probe_candidates)).sum(-1)
         s = srf(model, pose)
         e_pen = penetration_sum(d) + inside_hand + cfg.weights.srf * s
