@@ -59,13 +59,15 @@ def opposing_maps(points: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     return contact, part
 
 
-def run(hand: str, shape, n_init: int = 64, seed: int = 0):
+def run(hand: str, shape, n_init: int = 64, seed: int = 0, selection: str = "energy"):
+    """The optimiser on ``shape`` with opposing thumb/index patches; by default it keeps the
+    lowest-energy grasps (the optimiser's own criterion, which the acceptance case is about)."""
     ta = TensorArgs(dtype=torch.float32)
     model = HandModel.load(hand, ta)
     pts = shape.surface(2048)
     contact, part = opposing_maps(pts)
     maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
-    cfg = OptimizeConfig(n_init=n_init, top_k=8, seed=seed)
+    cfg = OptimizeConfig(n_init=n_init, top_k=8, seed=seed, selection=selection)
     res = optimize_grasps(model, pts, shape, maps, cfg, seed_keys=(hand, type(shape).__name__))
     return model, pts, maps[0], res
 
@@ -141,3 +143,4 @@ def test_penetration_phase_learning_rate_scale():
         res = optimize_grasps(model, pts, shape, maps, cfg, seed_keys=("g",))
         moved[scale] = float(np.abs(res.wrist_pos - res.init_wrist_pos[res.init_index]).max())
     assert moved[1e-9] < 1e-6 < moved[None] < moved[1.0]
+

@@ -212,7 +212,13 @@ properties:
       hand_points: {type: [integer, "null"], minimum: 1}
       top_k:
         $ref: "#/$defs/posint"
-        description: T, lowest-energy grasps kept per contact map (at most n_init)
+        description: T, grasps kept per contact map (at most n_init)
+      selection:
+        enum: [quality, energy]
+        description: "energy: the T lowest energies; quality: pre-simulation tests first (penetration, force closure, links in contact), then energy"
+      selection_max_penetration: {$ref: "#/$defs/nonnegnum", description: "m; deeper grasps rank last"}
+      selection_contact_distance: {$ref: "#/$defs/nonnegnum", description: "m; hand points this close to the surface are contacts"}
+      selection_friction: {$ref: "#/$defs/nonnegnum", description: friction coefficient of the force-closure test}
       lr_position: {$ref: "#/$defs/posnum"}
       lr_rotation: {$ref: "#/$defs/posnum"}
       lr_joints: {$ref: "#/$defs/posnum"}

@@ -6,7 +6,9 @@ attribute ``joint_names``. Also written: the aligned robot maps
 ``aligned/contact (K,N)`` and ``aligned/part (K,N,Bp)`` (attribute ``part_names``),
 the initial poses ``init/wrist_pos (M,3)``, ``init/wrist_quat_wxyz (M,4)``,
 ``init/q (M,D)``, the energy curves ``history/energy_mean (I,K)`` and
-``history/energy_min (I,K)``, ``all_energy (K,M)``, and attributes ``hand``,
+``history/energy_min (I,K)``, ``all_energy (K,M)``, with ``selection: quality`` the
+kept grasps' pre-simulation tests ``quality/penetration_m``, ``quality/links_in_contact``,
+``quality/closure_margin`` and ``quality/force_closure`` (G), and attributes ``hand``,
 ``object_id``, ``seed``, ``config`` (JSON), ``cedex_version``.
 """
 
@@ -69,6 +71,8 @@ def write_grasps(path: str | Path, result, *, hand: str, object_id: str, joint_n
         write_dataset(f, "history/energy_mean", result.energy_history.astype(f32))
         write_dataset(f, "history/energy_min", result.energy_history_min.astype(f32))
         write_dataset(f, "all_energy", result.all_energy.astype(f32))
+        for name, v in (getattr(result, "extra", None) or {}).get("quality", {}).items():
+            write_dataset(f, f"quality/{name}", v.astype(bool if v.dtype == bool else (i64 if name == "links_in_contact" else f32)))
         write_attrs(f, {
             "joint_names": list(joint_names),
             "hand": hand,
@@ -101,7 +105,7 @@ def read_grasps(path: str | Path) -> GraspFile:
                 raise InputError(path, n, f"shape {shape}", arrays[n].shape)
         terms = {k: np.asarray(v) for k, v in f["energy_terms"].items()} if "energy_terms" in f else {}
         groups = {}
-        for g in ("aligned", "init", "history"):
+        for g in ("aligned", "init", "history", "quality"):
             if g in f:
                 groups[g] = {k: np.asarray(v) for k, v in f[g].items()}
                 groups[g].update({f"@{k}": read_attr(f[g], k) for k in f[g].attrs})

@@ -45,6 +45,10 @@ class OptimizeConfig:
     penetration_lr_scale: float | None = None  # the penetration phase's learning rates / the main ones (None: lr_final_fraction)
     hand_points: int | None = 1024  # hand surface points of the physics losses (None: all)
     top_k: int = 8
+    selection: str = "quality"  # quality | energy: how the top_k grasps per map are chosen
+    selection_max_penetration: float = 0.01  # m, the physics test's max_penetration
+    selection_contact_distance: float = 0.003  # m
+    selection_friction: float = 1.0
     lr_position: float = 3e-3
     lr_rotation: float = 1e-2
     lr_joints: float = 3e-2
@@ -64,6 +68,11 @@ class OptimizeConfig:
             raise InputError(None, "optimize.alignment", "'aligned' or 'agnostic'", self.alignment)
         if self.physics_losses not in PHYSICS_LOSS_SETS:
             raise InputError(None, "optimize.physics_losses", f"one of {sorted(PHYSICS_LOSS_SETS)}", self.physics_losses)
+        if self.selection not in ("quality", "energy"):
+            raise InputError(None, "optimize.selection", "'quality' or 'energy'", self.selection)
+        for name in ("selection_max_penetration", "selection_contact_distance", "selection_friction"):
+            if not getattr(self, name) >= 0:
+                raise InputError(None, f"optimize.{name}", "a number >= 0", getattr(self, name))
         if self.top_k > self.n_init:
             raise InputError(None, "optimize.top_k", f"at most n_init ({self.n_init})", self.top_k)
 

@@ -3,7 +3,9 @@
 Parameters per grasp: wrist position (3), wrist rotation as rot6d (6), joints q (D).
 The batch is K contact maps x M initial poses; the hot loop has no host sync and no
 Python loop over grasps. After ``iterations`` steps on the full energy, a short
-phase only removes penetration; the ``top_k`` lowest-energy grasps per map are kept.
+phase only removes penetration; ``top_k`` grasps per map are kept: the lowest-energy
+ones, or (``selection: quality``) those that pass the pre-simulation tests of
+:mod:`.quality` first.
 """
 
 from __future__ import annotations
@@ -32,6 +34,7 @@ from .energies import (
     srf,
 )
 from .init import initial_poses
+from .quality import grasp_quality, selection_key
 
 log = logging.getLogger(__name__)
 
@@ -247,7 +250,13 @@ def optimize_grasps(
                   desc=f"optimize {'/'.join(map(str, seed_keys))}" if progress else None)
 
     ek = run.energy.reshape(K, M)
-    top = torch.topk(ek, k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
+    key, extra = run.energy, {}
+    if cfg.selection == "quality":
+        pose = model.forward(run.pos, run.rot, run.q)
+        quality = grasp_quality(model, object_sdf, pose, cfg.selection_contact_distance, cfg.selection_friction)
+        key = selection_key(run.energy, quality, cfg.selection_max_penetration)
+        extra = {"quality": quality}
+    top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
     sel = (torch.arange(K, device=top.device)[:, None] * M + top).reshape(-1)
     return GraspResult(
         wrist_pos=_np(run.pos[sel]),
@@ -263,7 +272,15 @@ def optimize_grasps(
         energy_history=_np(run.history),
         energy_history_min=_np(run.history_min),
         all_energy=_np(ek),
+        extra={k: _kept(v, sel) for k, v in extra.items()},
     )
+
+
+def _kept(quality, sel: torch.Tensor) -> dict[str, np.ndarray]:
+    """The quality tests of the kept grasps, as numpy arrays."""
+    names = {"penetration_m": "penetration", "links_in_contact": "links_in_contact", "closure_margin": "closure_margin",
+             "force_closure": "force_closure"}
+    return {k: _np(getattr(quality, f)[sel]) for k, f in names.items()}
 
 
 def _np(t: torch.Tensor) -> np.ndarray:

@@ -1,0 +1,148 @@
+"""Pre-simulation grasp quality: force-closure margins of known contact sets, agreement with a
+linear program on random ones, the per-grasp tests against brute force, the selection order."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import torch
+from scipy.optimize import linprog
+
+from cedex.align import align_contacts, spec_mapping
+from cedex.hands.model import HandModel
+from cedex.optimize.config import OptimizeConfig
+from cedex.optimize.init import fibonacci_sphere
+from cedex.optimize.optimizer import optimize_grasps
+from cedex.optimize.quality import GraspQuality, closure_margin, grasp_quality, selection_key
+from cedex.sim.penetration import initial_penetration
+from cedex.tensor_args import TensorArgs
+from tests.optimize.test_optimize import Cube, opposing_maps
+
+DIRS = fibonacci_sphere(2048)
+
+
+def margin_of(*normals) -> float:
+    n = torch.nn.functional.normalize(torch.tensor(normals, dtype=torch.float64), dim=-1)
+    return float(closure_margin(n, torch.zeros(len(n), dtype=torch.long), 1, DIRS)[0])
+
+
+def test_margins_of_known_contact_sets():
+    assert margin_of([0, 0, 1], [0, 0, -1]) == pytest.approx(0.0, abs=0.05)  # two opposed: closure with any friction
+    assert margin_of([0, 0, 1], [0.1, 0, 1], [0, 0.1, 1]) < -0.9  # one face: no friction closes it
+    three = [[math.cos(a), math.sin(a), 0] for a in (0, 2 * math.pi / 3, 4 * math.pi / 3)]
+    assert margin_of(*three) == pytest.approx(0.0, abs=0.05)  # planar: needs friction against the normal axis
+    tetra = [[1, 1, 1], [1, -1, -1], [-1, 1, -1], [-1, -1, 1]]
+    assert 1 / 3 <= margin_of(*tetra) < 1 / 3 + 0.04  # frictionless closure in 3-D; sampling only overestimates a minimum
+    # a grasp without contacts
+    assert float(closure_margin(torch.zeros(0, 3), torch.zeros(0, dtype=torch.long), 2, DIRS)[1]) == -2.0
+
+
+def _closure_by_lp(normals: np.ndarray, mu: float, edges: int = 32) -> bool:
+    """Force closure by linear programming: every axis and its opposite is a non-negative
+    combination of the friction cones' edges (the cones span R^3 iff they contain +-e_k)."""
+    cols = []
+    for n in normals:
+        f = -n / np.linalg.norm(n)
+        a = np.array([1.0, 0, 0]) if abs(f[0]) < 0.9 else np.array([0, 1.0, 0])
+        t1 = np.cross(f, a)
+        t1 /= np.linalg.norm(t1)
+        t2 = np.cross(f, t1)
+        for ang in 2 * np.pi * np.arange(edges) / edges:
+            cols.append(f + mu * (np.cos(ang) * t1 + np.sin(ang) * t2))
+    A = np.array(cols).T  # (3, E)
+    for target in np.concatenate([np.eye(3), -np.eye(3)]):
+        r = linprog(np.zeros(A.shape[1]), A_eq=A, b_eq=target, bounds=(0, None), method="highs")
+        if r.status != 0:
+            return False
+    return True
+
+
+def test_closure_agrees_with_a_linear_program_on_random_contacts():
+    rng = np.random.default_rng(0)
+    mu = 0.5
+    bound = -math.sin(math.atan(mu))
+    agree = checked = 0
+    for _ in range(120):
+        k = rng.integers(2, 5)
+        normals = rng.normal(size=(k, 3))
+        normals[:, 2] = np.abs(normals[:, 2]) * rng.choice([0.2, 1.0, 3.0])  # many one-sided sets
+        m = margin_of(*normals.tolist())
+        if abs(m - bound) < 0.03:  # the sampled directions decide only away from the bound
+            continue
+        checked += 1
+        agree += (m > bound) == _closure_by_lp(normals, mu)
+    assert checked > 80 and agree == checked
+
+
+def test_grasp_tests_equal_brute_force_and_the_physics_test_depth():
+    ta = TensorArgs(dtype=torch.float64)
+    model = HandModel.load("allegro", ta)
+    shape = Cube()
+    pts = shape.surface(2048)
+    contact, part = opposing_maps(pts)
+    maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    res = optimize_grasps(model, pts, shape, maps, OptimizeConfig(n_init=8, top_k=8, iterations=60, selection="energy"))
+    from cedex.rotations import quat_wxyz_to_matrix
+
+    pose = model.forward(torch.as_tensor(res.wrist_pos, dtype=torch.float64),
+                         quat_wxyz_to_matrix(torch.as_tensor(res.wrist_quat_wxyz, dtype=torch.float64)),
+                         torch.as_tensor(res.q, dtype=torch.float64))
+    qual = grasp_quality(model, shape, pose, contact_distance=0.003, friction=1.0, chunk=3)
+    depth = initial_penetration(model, shape, res.wrist_pos, res.wrist_quat_wxyz, res.q)
+    assert np.allclose(qual.penetration.numpy(), depth, atol=1e-6)
+    surf = model.surface_positions(pose)
+    for g in range(8):
+        d = shape.query(surf[g])
+        touching = d.abs() < 0.003
+        assert int(qual.links_in_contact[g]) == len(set(model.surface_link[touching].tolist()))
+        # the margin from the contacts' normals (autograd of the analytic cube SDF), one grasp at a time
+        p = surf[g][touching].clone().requires_grad_(True)
+        (n,) = torch.autograd.grad(shape.query(p).sum(), p)
+        one = closure_margin(torch.nn.functional.normalize(n, dim=-1), torch.zeros(len(p), dtype=torch.long), 1,
+                             fibonacci_sphere(256))
+        assert float(qual.closure_margin[g]) == pytest.approx(float(one[0]) if len(p) else -2.0, abs=1e-9)
+    assert (qual.links_in_contact > 0).any()
+
+
+def test_selection_key_is_lexicographic():
+    energy = torch.tensor([0.5, 0.1, 0.3, 0.2, 0.05, 0.4], dtype=torch.float32)
+    q = GraspQuality(
+        penetration=torch.tensor([0.0, 0.0, 0.0, 0.02, 0.0, 0.0]),
+        links_in_contact=torch.tensor([3, 3, 5, 6, 1, 5]),
+        closure_margin=torch.zeros(6),
+        force_closure=torch.tensor([True, True, True, True, False, True]),
+    )
+    # closure and shallow first (by more links, then energy), then no closure, then too deep
+    assert torch.argsort(selection_key(energy, q, 0.01)).tolist() == [2, 5, 1, 0, 4, 3]
+    assert torch.argsort(selection_key(energy, q, 0.05)).tolist() == [3, 2, 5, 1, 0, 4]
+
+
+def test_quality_selection_keeps_the_first_of_the_rank():
+    """The kept grasps are the first top_k of all grasps in the selection order, with the tests
+    recomputed here from the written poses; with selection: energy, the lowest energies."""
+    ta = TensorArgs(dtype=torch.float64)
+    model = HandModel.load("allegro", ta)
+    shape = Cube()
+    pts = shape.surface(2048)
+    contact, part = opposing_maps(pts)
+    maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5)
+    every = optimize_grasps(model, pts, shape, maps, cfg)
+    from cedex.rotations import quat_wxyz_to_matrix
+
+    pose = model.forward(torch.as_tensor(every.wrist_pos), quat_wxyz_to_matrix(torch.as_tensor(every.wrist_quat_wxyz)),
+                         torch.as_tensor(every.q))
+    qual = grasp_quality(model, shape, pose)
+    order = np.lexsort((every.energy, -qual.links_in_contact.numpy(), ~qual.force_closure.numpy(),
+                        qual.penetration.numpy() > cfg.selection_max_penetration))
+    assert np.array_equal(order, np.arange(12))  # written in the selection order
+    assert np.array_equal(every.extra["quality"]["force_closure"], qual.force_closure.numpy())
+    assert len(set(every.extra["quality"]["force_closure"].tolist())) == 2 or len(set(qual.links_in_contact.tolist())) > 1
+    kept = optimize_grasps(model, pts, shape, maps, cfg.with_(top_k=4))
+    assert np.array_equal(kept.init_index, every.init_index[:4])
+    plain = optimize_grasps(model, pts, shape, maps, cfg.with_(top_k=4, selection="energy"))
+    assert np.array_equal(plain.init_index, every.init_index[np.argsort(every.energy, kind="stable")][:4])
+    with pytest.raises(Exception, match="optimize.selection"):
+        OptimizeConfig(selection="best")
