@@ -16,6 +16,7 @@ from cedex.optimize.config import OptimizeConfig
 from cedex.optimize.init import fibonacci_sphere
 from cedex.optimize.optimizer import optimize_grasps
 from cedex.optimize.quality import GraspQuality, closure_margin, grasp_quality, selection_key
+from cedex.rotations import quat_wxyz_to_matrix
 from cedex.sim.penetration import initial_penetration
 from cedex.tensor_args import TensorArgs
 from tests.optimize.test_optimize import Cube, opposing_maps
@@ -76,19 +77,23 @@ def test_closure_agrees_with_a_linear_program_on_random_contacts():
     assert checked > 80 and agree == checked
 
 
-def test_grasp_tests_equal_brute_force_and_the_physics_test_depth():
-    ta = TensorArgs(dtype=torch.float64)
-    model = HandModel.load("allegro", ta)
+def _allegro_on_cube():
+    model = HandModel.load("allegro", TensorArgs(dtype=torch.float64))
     shape = Cube()
     pts = shape.surface(2048)
     contact, part = opposing_maps(pts)
-    maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
-    res = optimize_grasps(model, pts, shape, maps, OptimizeConfig(n_init=8, top_k=8, iterations=60, selection="energy"))
-    from cedex.rotations import quat_wxyz_to_matrix
+    return model, shape, pts, [align_contacts(pts, contact, part, spec_mapping(model.spec))]
 
-    pose = model.forward(torch.as_tensor(res.wrist_pos, dtype=torch.float64),
-                         quat_wxyz_to_matrix(torch.as_tensor(res.wrist_quat_wxyz, dtype=torch.float64)),
-                         torch.as_tensor(res.q, dtype=torch.float64))
+
+def _pose_of(model, res):
+    f64 = lambda a: torch.as_tensor(a, dtype=torch.float64)  # noqa: E731
+    return model.forward(f64(res.wrist_pos), quat_wxyz_to_matrix(f64(res.wrist_quat_wxyz)), f64(res.q))
+
+
+def test_grasp_tests_equal_brute_force_and_the_physics_test_depth():
+    model, shape, pts, maps = _allegro_on_cube()
+    res = optimize_grasps(model, pts, shape, maps, OptimizeConfig(n_init=8, top_k=8, iterations=60, selection="energy"))
+    pose = _pose_of(model, res)
     qual = grasp_quality(model, shape, pose, contact_distance=0.003, friction=1.0, chunk=3)
     depth = initial_penetration(model, shape, res.wrist_pos, res.wrist_quat_wxyz, res.q)
     assert np.allclose(qual.penetration.numpy(), depth, atol=1e-6)
@@ -122,18 +127,10 @@ def test_selection_key_is_lexicographic():
 def test_quality_selection_keeps_the_first_of_the_rank():
     """The kept grasps are the first top_k of all grasps in the selection order, with the tests
     recomputed here from the written poses; with selection: energy, the lowest energies."""
-    ta = TensorArgs(dtype=torch.float64)
-    model = HandModel.load("allegro", ta)
-    shape = Cube()
-    pts = shape.surface(2048)
-    contact, part = opposing_maps(pts)
-    maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    model, shape, pts, maps = _allegro_on_cube()
     cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5)
     every = optimize_grasps(model, pts, shape, maps, cfg)
-    from cedex.rotations import quat_wxyz_to_matrix
-
-    pose = model.forward(torch.as_tensor(every.wrist_pos), quat_wxyz_to_matrix(torch.as_tensor(every.wrist_quat_wxyz)),
-                         torch.as_tensor(every.q))
+    pose = _pose_of(model, every)
     qual = grasp_quality(model, shape, pose)
     order = np.lexsort((every.energy, -qual.links_in_contact.numpy(), ~qual.force_closure.numpy(),
                         qual.penetration.numpy() > cfg.selection_max_penetration))
