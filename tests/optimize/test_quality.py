@@ -114,7 +114,7 @@ def test_grasp_tests_equal_brute_force_and_the_physics_test_depth():
 def test_selection_key_is_lexicographic():
     energy = torch.tensor([0.5, 0.1, 0.3, 0.2, 0.05, 0.4], dtype=torch.float32)
     q = GraspQuality(
-        penetration=torch.tensor([0.0, 0.0, 0.0, 0.02, 0.0, 0.0]),
+        penetration=torch.tensor([0.0, 0.0, 0.0, 0.021, 0.0, 0.0]),
         links_in_contact=torch.tensor([3, 3, 5, 6, 1, 5]),
         closure_margin=torch.zeros(6),
         force_closure=torch.tensor([True, True, True, True, False, True]),
@@ -122,6 +122,12 @@ def test_selection_key_is_lexicographic():
     # closure and shallow first (by more links, then energy), then no closure, then too deep
     assert torch.argsort(selection_key(energy, q, 0.01)).tolist() == [2, 5, 1, 0, 4, 3]
     assert torch.argsort(selection_key(energy, q, 0.05)).tolist() == [3, 2, 5, 1, 0, 4]
+    # each 5 mm of penetration counts as one link fewer: grasp 3 (6 links, 2.1 cm) scores 2
+    assert torch.argsort(selection_key(energy, q, 0.05, 0.005)).tolist() == [2, 5, 1, 0, 3, 4]
+    deeper = GraspQuality(torch.tensor([0.0, 0.0, 0.0045, 0.0, 0.0, 0.0]), q.links_in_contact, q.closure_margin,
+                          q.force_closure)
+    # grasp 2 (5 links, 4.5 mm deep) scores 5 - 2 = 3 and falls behind 5 (5 links, 0 mm), among 0 and 1 by energy
+    assert torch.argsort(selection_key(energy, deeper, 0.01, 0.002)).tolist() == [3, 5, 1, 2, 0, 4]
 
 
 def test_quality_selection_keeps_the_first_of_the_rank():
@@ -132,7 +138,8 @@ def test_quality_selection_keeps_the_first_of_the_rank():
     every = optimize_grasps(model, pts, shape, maps, cfg)
     pose = _pose_of(model, every)
     qual = grasp_quality(model, shape, pose)
-    order = np.lexsort((every.energy, -qual.links_in_contact.numpy(), ~qual.force_closure.numpy(),
+    score = qual.links_in_contact.numpy() - np.floor(qual.penetration.numpy() / cfg.selection_penetration_step)
+    order = np.lexsort((every.energy, -score, ~qual.force_closure.numpy(),
                         qual.penetration.numpy() > cfg.selection_max_penetration))
     assert np.array_equal(order, np.arange(12))  # written in the selection order
     assert np.array_equal(every.extra["quality"]["force_closure"], qual.force_closure.numpy())

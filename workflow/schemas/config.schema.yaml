@@ -219,6 +219,10 @@ properties:
       selection_max_penetration: {$ref: "#/$defs/nonnegnum", description: "m; deeper grasps rank last"}
       selection_contact_distance: {$ref: "#/$defs/nonnegnum", description: "m; hand points this close to the surface are contacts"}
       selection_friction: {$ref: "#/$defs/nonnegnum", description: friction coefficient of the force-closure test}
+      selection_penetration_step:
+        type: [number, "null"]
+        exclusiveMinimum: 0
+        description: "m of penetration that count as one hand link fewer in contact (null: links only)"
       lr_position: {$ref: "#/$defs/posnum"}
       lr_rotation: {$ref: "#/$defs/posnum"}
       lr_joints: {$ref: "#/$defs/posnum"}

@@ -49,6 +49,7 @@ class OptimizeConfig:
     selection_max_penetration: float = 0.01  # m, the physics test's max_penetration
     selection_contact_distance: float = 0.003  # m
     selection_friction: float = 1.0
+    selection_penetration_step: float | None = 0.002  # m of penetration that count as one link fewer in contact
     lr_position: float = 3e-3
     lr_rotation: float = 1e-2
     lr_joints: float = 3e-2
@@ -73,6 +74,9 @@ class OptimizeConfig:
         for name in ("selection_max_penetration", "selection_contact_distance", "selection_friction"):
             if not getattr(self, name) >= 0:
                 raise InputError(None, f"optimize.{name}", "a number >= 0", getattr(self, name))
+        if self.selection_penetration_step is not None and not self.selection_penetration_step > 0:
+            raise InputError(None, "optimize.selection_penetration_step", "a depth > 0 in m, or null",
+                             self.selection_penetration_step)
         if self.top_k > self.n_init:
             raise InputError(None, "optimize.top_k", f"at most n_init ({self.n_init})", self.top_k)
 

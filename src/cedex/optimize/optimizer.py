@@ -254,7 +254,7 @@ def optimize_grasps(
     if cfg.selection == "quality":
         pose = model.forward(run.pos, run.rot, run.q)
         quality = grasp_quality(model, object_sdf, pose, cfg.selection_contact_distance, cfg.selection_friction)
-        key = selection_key(run.energy, quality, cfg.selection_max_penetration)
+        key = selection_key(run.energy, quality, cfg.selection_max_penetration, cfg.selection_penetration_step)
         extra = {"quality": quality}
     top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
     sel = (torch.arange(K, device=top.device)[:, None] * M + top).reshape(-1)

@@ -76,18 +76,23 @@ def grasp_quality(model: HandModel, sdf, pose: HandPose, contact_distance: float
     return GraspQuality(torch.cat(pen), torch.cat(links), m, m > bound)
 
 
-def selection_key(energy: torch.Tensor, quality: GraspQuality, max_penetration: float) -> torch.Tensor:
+def selection_key(energy: torch.Tensor, quality: GraspQuality, max_penetration: float,
+                  penetration_step: float | None = None) -> torch.Tensor:
     """(B,) a key whose ascending order is lexicographic in: deeper than ``max_penetration``
-    (last), not in force closure, fewer links in contact, then the energy.
+    (last), not in force closure, a lower contact score, then the energy.
 
-    Each level is shifted by more than the whole range of the levels below it, so the
-    order is exact (in float64); the energy itself is reported unchanged.
+    The contact score is the number of hand links in contact less one per
+    ``penetration_step`` (m) of penetration (None: links only): among grasps that hold
+    alike, the shallower one. Each level is shifted by more than the whole range of the
+    levels below it, so the order is exact (in float64); the energy is reported unchanged.
     """
     energy = energy.double()
     span = (energy.max() - energy.min()).abs() + 1.0
-    n_links = quality.links_in_contact.to(energy.dtype)
-    step = span * (n_links.max() + 2.0)  # above any (link level x span + energy) difference
-    key = energy + span * (n_links.max() - n_links)
+    score = quality.links_in_contact.to(energy.dtype)
+    if penetration_step:
+        score = score - torch.floor(quality.penetration.to(energy.dtype) / penetration_step)
+    step = span * (score.max() - score.min() + 2.0)  # above any (score level x span + energy) difference
+    key = energy + span * (score.max() - score)
     key = key + step * (~quality.force_closure).to(energy.dtype)
     return key + 2.0 * step * (quality.penetration > max_penetration).to(energy.dtype)
 
