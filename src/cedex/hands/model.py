@@ -332,18 +332,17 @@ class HandModel:
         ends = np.concatenate([cuts, [li.size]])
         return [(int(li[a]), int(a), int(b)) for a, b in zip(starts, ends)]
 
-    def _layout(self, segments) -> tuple[torch.Tensor, torch.Tensor, torch.Tensor, int]:
+    def _layout(self, segments) -> tuple[torch.Tensor, torch.Tensor, int]:
         """The padded layout of link-sorted points, built once per segment table: the links
-        that hold points (S,), each point's slot in an (S * Pmax) array (P,), each point's
-        row in those S links (P,), and Pmax."""
+        that hold points (S,), each point's slot in an (S * Pmax) array (P,), and Pmax
+        (a point's link among the S is its slot // Pmax)."""
         key = tuple(segments)
         lay = self._layouts.get(key)
         if lay is None:
             dev = self.tensor_args.device
             pmax = max(b - a for _, a, b in key)
             slot = torch.cat([s * pmax + torch.arange(b - a) for s, (_, a, b) in enumerate(key)])
-            row = torch.cat([torch.full((b - a,), s, dtype=torch.long) for s, (_, a, b) in enumerate(key)])
-            lay = (torch.tensor([li for li, _, _ in key], dtype=torch.long, device=dev), slot.to(dev), row.to(dev), pmax)
+            lay = (torch.tensor([li for li, _, _ in key], dtype=torch.long, device=dev), slot.to(dev), pmax)
             self._layouts[key] = lay
         return lay
 
@@ -359,14 +358,14 @@ class HandModel:
         B = pose.batch
         if not segments:
             return pose.links.new_zeros(B, 0, 3)
-        links, slot, row, pmax = self._layout(segments)
+        links, slot, pmax = self._layout(segments)
         S = links.numel()
         padded = local.new_zeros(S * pmax, 3).index_copy_(0, slot, local).view(S, pmax, 3)
         T = pose.links.index_select(1, links)  # (B, S, 4, 4)
         rot_t = T[..., :3, :3].permute(1, 3, 0, 2).reshape(S, 3, B * 3)  # [s, j, (b, i)] = R[b, s, i, j]
         x = torch.bmm(padded, rot_t).view(S * pmax, B, 3).index_select(0, slot)  # (P, B, 3)
         if not direction:
-            x = x + T[..., :3, 3].transpose(0, 1).index_select(0, row)
+            x = x + T[..., :3, 3].transpose(0, 1).index_select(0, slot // pmax)
         return x.transpose(0, 1)
 
     def surface_points(self, pose: HandPose, points: SurfacePoints | None = None) -> tuple[torch.Tensor, torch.Tensor]:

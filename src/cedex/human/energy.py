@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import torch
 
 from ..hands.model import HandModel
-from ..optimize.energies import erf, joint_limit, part_point_table, spf, srf
+from ..optimize.energies import erf, joint_limit, object_sdf_at, part_point_table, spf, srf
 from ..rotations import rot6d_to_matrix
 
 
@@ -56,7 +56,7 @@ class HumanEnergy:
         m = self.model
         pose = m.forward(pos, rot6d_to_matrix(rot6), q)
         pts = m.surface_positions(pose, self.points)
-        d = self.sdf.query(pts)  # (B, P)
+        d = object_sdf_at(self.sdf, pts)  # (B, P)
         return self.terms_at(pose, d, q, pts=pts), d
 
     def terms_at(self, pose, d: torch.Tensor, q: torch.Tensor, srf_value: torch.Tensor | None = None,

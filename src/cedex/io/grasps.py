@@ -72,7 +72,7 @@ def write_grasps(path: str | Path, result, *, hand: str, object_id: str, joint_n
         write_dataset(f, "history/energy_min", result.energy_history_min.astype(f32))
         write_dataset(f, "all_energy", result.all_energy.astype(f32))
         for name, v in (getattr(result, "extra", None) or {}).get("quality", {}).items():
-            write_dataset(f, f"quality/{name}", v.astype(bool if v.dtype == bool else (i64 if name == "links_in_contact" else f32)))
+            write_dataset(f, f"quality/{name}", v.astype(f32) if v.dtype.kind == "f" else v)
         write_attrs(f, {
             "joint_names": list(joint_names),
             "hand": hand,

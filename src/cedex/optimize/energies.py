@@ -94,6 +94,15 @@ def contact_loss(model: HandModel, pose: HandPose, targets: ContactTargets) -> t
     return torch.cat(out).index_select(0, targets.order)
 
 
+def object_sdf_at(sdf, points: torch.Tensor) -> torch.Tensor:
+    """The object SDF at hand points (B, P, 3) -> (B, P).
+
+    The hand model returns its points as a view of a point-major (P, B, 3) tensor; the
+    lookup reads that tensor as it lies (a (B, P, 3) reshape would copy it forward and back).
+    """
+    return sdf.query(points.transpose(0, 1)).transpose(0, 1)
+
+
 def spf(d: torch.Tensor, threshold: float, eta: float) -> torch.Tensor:
     """Surface pulling: sum over hand points within ``threshold`` of the surface of sqrt(|d|), / (|S| + eta).
 

@@ -28,6 +28,7 @@ from .energies import (
     contact_loss,
     erf,
     joint_limit,
+    object_sdf_at,
     part_point_table,
     penetration_sum,
     spf,
@@ -96,15 +97,6 @@ class ContactEnergy:
         if "srf" in self.active:
             e = e + w.srf * t["srf"]
         return e
-
-
-def object_sdf_at(sdf, points: torch.Tensor) -> torch.Tensor:
-    """The object SDF at hand points (B, P, 3) -> (B, P).
-
-    The hand model returns its points as a view of a point-major (P, B, 3) tensor; the
-    lookup reads that tensor as it lies (a (B, P, 3) reshape would copy it forward and back).
-    """
-    return sdf.query(points.transpose(0, 1)).transpose(0, 1)
 
 
 def _adam(params, cfg: OptimizeConfig, scale: float = 1.0):
@@ -278,9 +270,8 @@ def optimize_grasps(
 
 def _kept(quality, sel: torch.Tensor) -> dict[str, np.ndarray]:
     """The quality tests of the kept grasps, as numpy arrays."""
-    names = {"penetration_m": "penetration", "links_in_contact": "links_in_contact", "closure_margin": "closure_margin",
-             "force_closure": "force_closure"}
-    return {k: _np(getattr(quality, f)[sel]) for k, f in names.items()}
+    return {"penetration_m": _np(quality.penetration[sel]), "links_in_contact": _np(quality.links_in_contact[sel]),
+            "closure_margin": _np(quality.closure_margin[sel]), "force_closure": _np(quality.force_closure[sel])}
 
 
 def _np(t: torch.Tensor) -> np.ndarray:

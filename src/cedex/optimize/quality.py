@@ -11,6 +11,7 @@ Shapes: B grasps, P hand surface points, W test directions, C contacts of all gr
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import torch
@@ -57,7 +58,7 @@ def grasp_quality(model: HandModel, sdf, pose: HandPose, contact_distance: float
     """The tests of B grasps at their poses, on every hand surface point. ``sdf`` is the
     object's SDF: its gradient is the outward normal. ``chunk`` grasps at a time."""
     dirs = fibonacci_sphere(n_directions).to(device=pose.links.device, dtype=pose.links.dtype)
-    bound = -torch.sin(torch.atan(torch.tensor(float(friction), dtype=torch.float64))).item()
+    bound = -math.sin(math.atan(friction))
     link = model.surface.link
     pen, links, margin = [], [], []
     for s in range(0, pose.batch, chunk):
