@@ -14,6 +14,22 @@ os.environ.setdefault("XDG_CACHE_HOME", str(REPO / ".cache"))
 os.environ.setdefault("HF_HOME", str(REPO / ".cache" / "huggingface"))
 
 
+def pytest_configure(config):
+    """Rounding-perturbation mode (``CEDEX_PERTURB``, see cedex.perturb): the suite's own
+    torch threads follow it too; commands run by the tests read it from the environment."""
+    from cedex.perturb import current, set_threads
+
+    set_threads(None)
+    config.stash[_PERTURB] = current().describe()
+
+
+def pytest_report_header(config):
+    return f"CEDEX_PERTURB: {config.stash[_PERTURB]}"
+
+
+_PERTURB = pytest.StashKey[str]()
+
+
 def _asset(rel: str) -> Path:
     p = SHARED_ASSETS / rel
     if not p.exists():

@@ -7,11 +7,16 @@ import hashlib
 import numpy as np
 import torch
 
+from .perturb import seed_keys
+
 
 def derive_seed(global_seed: int, *keys: str | int) -> int:
-    """A 63-bit seed that depends on the global seed and every key, in order."""
+    """A 63-bit seed that depends on the global seed and every key, in order.
+
+    Under ``CEDEX_PERTURB=seed=S`` (:mod:`cedex.perturb`) the offset is one more key.
+    """
     h = hashlib.sha256(str(int(global_seed)).encode())
-    for k in keys:
+    for k in keys + seed_keys():
         h.update(b"\x1f")
         h.update(str(k).encode())
     return int.from_bytes(h.digest()[:8], "little") & ((1 << 63) - 1)

@@ -68,10 +68,9 @@ def _config(args):
 
 
 def _threads(n):
-    if n:
-        import torch
+    from ..perturb import set_threads
 
-        torch.set_num_threads(n)
+    set_threads(n)
 
 
 def _train(args) -> int:

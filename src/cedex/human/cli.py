@@ -49,12 +49,11 @@ def _config(args):
 
 
 def _synthesize(args) -> int:
-    import torch
-
+    from ..perturb import set_threads
     from ..io.atomic import write_text_atomic
     from .synthesize import synthesize_to_file
 
-    torch.set_num_threads(args.threads)
+    set_threads(args.threads)
     res = synthesize_to_file(args.object, args.out, _config(args), split=args.split, progress=not args.no_progress)
     if args.report:
         write_text_atomic(args.report, json.dumps(

@@ -31,6 +31,7 @@ from ..io.human_contacts import HumanContacts, write_human_contacts
 from ..optimize.config import OptimizeConfig
 from ..optimize.init import initial_poses
 from ..optimize.optimizer import descend
+from ..perturb import jitter_pose
 from ..rotations import matrix_to_quat_wxyz, quat_wxyz_to_matrix
 from ..seeding import torch_generator
 from ..tensor_args import TensorArgs
@@ -140,6 +141,8 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
         pos0, rot0, _ = initial_poses(model, points, config.n_init, gen)
         posture = gt.posture(model.joint_names, model.lower, model.upper, model.closing_direction)
         q0 = _preshape(model, posture, config.n_init, config.preshape, config.preshape_noise, gen)
+        pos0, rot0, q0 = jitter_pose(pos0, rot0, q0)  # a no-op unless CEDEX_PERTURB asks for jitter
+        q0 = torch.minimum(torch.maximum(q0, model.lower.detach().cpu().double()), model.upper.detach().cpu().double())
         energy = HumanEnergy(model, sdf, list(gt.active), posture, config.weights)
         run = descend(model, energy, pos0, rot0, q0, opt_cfg, points,
                       desc=f"human {record.object_id} {gname}" if progress else None)

@@ -33,11 +33,10 @@ def _config(args):
 
 
 def _run(args) -> int:
-    import torch
-
+    from ..perturb import set_threads
     from .run import run_optimize
 
-    torch.set_num_threads(args.threads)
+    set_threads(args.threads)
     run_optimize(args.hand, args.object, args.contacts, args.out, _config(args), progress=not args.no_progress)
     print(args.out)
     return 0

@@ -8,6 +8,7 @@ import torch
 import torch.nn.functional as F
 
 from ..hands.model import HandModel
+from ..perturb import jitter_pose
 from ..rotations import axis_angle_to_matrix
 
 
@@ -86,4 +87,7 @@ def initial_poses(
     rot = axis_angle_to_matrix(-dirs, roll) @ align
     palm_at = dirs * (radius + model.spec.init_distance)
     pos = palm_at - (rot @ centre[:, None]).squeeze(-1)
-    return pos, rot, initial_joints(model, n, generator)
+    q = initial_joints(model, n, generator)
+    pos, rot, q = jitter_pose(pos, rot, q)  # a no-op unless CEDEX_PERTURB asks for jitter
+    lower, upper = model.lower.detach().cpu().double(), model.upper.detach().cpu().double()
+    return pos, rot, torch.minimum(torch.maximum(q, lower), upper)

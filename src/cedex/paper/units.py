@@ -325,9 +325,9 @@ class _UnitLog:
 
 def run_unit(unit: Unit, opts: RunOptions) -> dict:
     """Do one unit's work and write its marker (in this process); returns the marker's record."""
-    import torch
+    from ..perturb import set_threads
 
-    torch.set_num_threads(max(1, opts.threads))
+    set_threads(max(1, opts.threads))
     with _UnitLog(unit.log):
         log.info("unit %s: start", unit.name)
         fn = {"object": _run_object, "contacts": _run_contacts, "grasps": _run_grasps, "timing": _run_timing}[unit.kind]
