@@ -50,7 +50,8 @@ def grasp_vectors(wrist_pos, wrist_quat_wxyz, q) -> np.ndarray:
     pos = np.asarray(wrist_pos, dtype=np.float64).reshape(-1, 3)
     quat = torch.as_tensor(np.asarray(wrist_quat_wxyz, dtype=np.float64).reshape(-1, 4))
     euler = matrix_to_euler_xyz(quat_wxyz_to_matrix(quat)).numpy()
-    qq = np.asarray(q, dtype=np.float64).reshape(len(pos), -1)
+    qq = np.asarray(q, dtype=np.float64)
+    qq = qq.reshape(len(pos), qq.shape[-1] if qq.ndim == 2 else -1)  # (0, D) stays (0, D): an object without grasps
     return np.concatenate([pos, euler, qq], axis=1)
 
 

@@ -28,7 +28,7 @@ def test_fitted_prior_is_the_aggregate_posterior(trained, dataset_dir):
     assert rc == 0
     ck = load_checkpoint(out)
     model = ck.model
-    objs = load_objects(expand_data_args([dataset_dir]), ck.config.model)
+    objs, _ = load_objects(expand_data_args([dataset_dir]), ck.config.model)
     train_objs, _ = split_objects(objs, (), ck.config.train.val_fraction, ck.config.train.seed)
     mus, vars_ = [], []
     with torch.no_grad():

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -156,3 +157,42 @@ def test_inconsistent_joints_are_named(fake_tree, tmp_path):
         write_attrs(f, {"joint_names": ["a", "b", "c"]})
     with pytest.raises(InputError, match=r"cylinder_s\.h5.*joint_names"):
         build_dataset(results, fake_tree / "objects.tsv", tmp_path / "dataset", progress=False)
+
+
+def test_object_without_grasps_is_carried_through(fake_tree, tmp_path, offline):
+    """An object where no robot grasp was kept: its empty files give stats that count it and no rows."""
+    import datasets
+
+    from cedex.dataset.card import check_card
+    from cedex.dataset.export import build_dataset
+    from cedex.hands.model import HandModel
+    from cedex.io.filtered import read_filtered, write_filtered
+
+    from .fake_results import write_stats
+
+    results = tmp_path / "results"
+    shutil.copytree(fake_tree / "results", results)
+    model = HandModel.load("leap")
+    g = results / "grasps" / "leap" / "cube_s.h5"
+    full = read_filtered(results / "filtered" / "leap" / "cube_s.h5").count
+    with h5py.File(g, "a") as f:  # what the optimiser writes when it keeps none: every per-grasp dataset 0 rows
+        per_grasp = ["wrist_pos", "wrist_quat_wxyz", "q", "energy", "contact_index", "init_index"]
+        per_grasp += [f"energy_terms/{t}" for t in f["energy_terms"]]
+        for n in per_grasp:
+            empty = np.asarray(f[n])[:0]
+            del f[n]
+            f[n] = empty
+    write_filtered(results / "filtered" / "leap" / "cube_s.h5", g, success=np.zeros(0, bool),
+                   success_strict=np.zeros(0, bool), displacement_m=np.zeros((0, 6)),
+                   q_after_close=np.zeros((0, model.dof)), penetration_m=np.zeros(0), failure_reason=[])
+    write_stats(results)
+    stats = json.loads((results / "stats" / "leap.json").read_text())
+    other = read_filtered(results / "filtered" / "leap" / "cylinder_s.h5")
+    assert stats["n_objects"] == 2 and stats["n_grasps"] == other.count
+    assert stats["success_rate"] == pytest.approx(other.success.mean())
+    out = tmp_path / "dataset"
+    build_dataset(results, fake_tree / "objects.tsv", out, progress=False)
+    assert check_card(out) == []
+    ds = datasets.load_dataset(str(out), "leap")
+    assert "train" not in ds or ds["train"].num_rows == 0  # cube_s is the only train object
+    assert ds["test"].num_rows == other.count and full > 0

@@ -124,3 +124,25 @@ def test_acceptance_on_default_training_objects(object_id, tmp_path):
     total = evaluate_files([tmp_path / "h.h5"])["total"]
     assert total["pass_rate"] >= 0.6
     assert total["kept"] >= 4 and total["thumb_opposed_fraction"] >= 0.8
+
+
+def test_no_attempt_kept_writes_a_valid_empty_file(sphere_file, tmp_path):
+    """An object where no attempt is kept is a result: exit 0, a file of 0 maps, every attempt's reason."""
+    from cedex.io.human_contacts import read_human_contacts
+
+    out, report = tmp_path / "empty.h5", tmp_path / "empty.json"
+    # no grasp can have 10^6 contacted points on a 2048-point object: none realises its type
+    rc = main(["human", "synthesize", "--object", str(sphere_file), "--out", str(out), "--report", str(report),
+               "--no-progress", *SMALL, "--set", "min_contact_points=1000000"])
+    assert rc == 0
+    hc = read_human_contacts(out)
+    assert hc.n_maps == 0 and hc.contact.shape == (0, 2048) and hc.part.shape == (0, 2048)
+    rep = json.loads(report.read_text())
+    assert rep["kept"] == {"power_sphere": 0}
+    failures = json.loads(hc.attrs["failure_reasons"])
+    assert failures == rep["failures"]
+    # every attempt has one reason; the ones that held were refused as not realising the type
+    assert sum(failures.values()) == rep["attempts"]["power_sphere"] == 2
+    assert failures.get("type_not_realised", 0) == rep["passed"]["power_sphere"]
+    assert main(["human", "evaluate", str(out), "--json", str(tmp_path / "ev.json")]) == 0
+    assert json.loads((tmp_path / "ev.json").read_text())["total"]["kept"] == 0

@@ -107,7 +107,7 @@ def _evaluate(args) -> int:
 
     _threads(args.threads)
     ck = load_checkpoint(args.checkpoint)
-    objs = load_objects(expand_data_args(args.data), ck.config.model)
+    objs, _ = load_objects(expand_data_args(args.data), ck.config.model)
     ecfg = ck.config.eval if args.k is None else replace(ck.config.eval, samples=args.k)
     rep = evaluate(ck.model, objs, float(ck.stats.get("contact_mean", 0.0)), ecfg)
     rep["acceptance"] = acceptance(rep)

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import glob
 import hashlib
+import logging
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Iterable, Sequence
@@ -15,6 +16,8 @@ from ..io.human_contacts import HumanContacts, file_sha256, read_human_contacts
 from ..rotations import random_rotations
 from .config import ModelConfig
 from .pointnet2 import Geometry
+
+log = logging.getLogger(__name__)
 
 
 @dataclass(eq=False)
@@ -80,13 +83,23 @@ def to_object_maps(hc: HumanContacts, cfg: ModelConfig, sha256: str = "") -> Obj
     )
 
 
-def load_objects(files: Sequence[Path], cfg: ModelConfig) -> list[ObjectMaps]:
-    """Read and check every file (all must have the model's N points)."""
-    objs = []
+def load_objects(files: Sequence[Path], cfg: ModelConfig) -> tuple[list[ObjectMaps], list[str]]:
+    """Read and check every file (all must have the model's N points).
+
+    Returns (objects with at least one map, ids of the files with none): a file of 0 maps is
+    the valid record of an object where no human grasp held; it is counted, not trained on.
+    """
+    objs, empty = [], []
     for f in files:
         hc = read_human_contacts(f, n_points=cfg.n_points)
-        objs.append(to_object_maps(hc, cfg, file_sha256(f)))
-    return objs
+        if hc.n_maps:
+            objs.append(to_object_maps(hc, cfg, file_sha256(f)))
+        else:
+            empty.append(hc.object_id)
+    if empty:
+        log.warning("%d of %d human contact files have no maps (no grasp held), skipped: %s",
+                    len(empty), len(files), ", ".join(empty))
+    return objs, empty
 
 
 def _hash_fraction(object_id: str, seed: int) -> float:

@@ -131,7 +131,10 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
         raise InputError(None, "contact.train.device", "cpu, cuda[:i] or auto", f"{tc.device} ({e})") from None
     files = expand_data_args(data)
     t_load = time.perf_counter()
-    objs = load_objects(files, cfg.model)
+    objs, empty = load_objects(files, cfg.model)
+    if not objs:
+        raise InputError(None, "contact.train_data", "at least one human contact file with maps",
+                         f"{len(files)} files, all without maps (no grasp held)")
     train_objs, held = split_objects(objs, tc.holdout_objects, tc.val_fraction, tc.seed)
     mean_c = contact_mean(train_objs)
     n_train_maps = sum(o.n_maps for o in train_objs)
@@ -218,7 +221,7 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
         "contact_mean": mean_c, "steps": total, "seconds": seconds, "steps_per_s": total / seconds,
         "maps_per_step": per_step, "steps_per_epoch": steps_per_epoch, "parameters": n_params,
         "torch": str(torch.__version__), "threads": torch.get_num_threads(), "machine": platform.machine(),
-        "prior": prior or "standard normal",
+        "prior": prior or "standard normal", "objects_without_maps": empty,
     }
     held_ids = {o.object_id for o in held}
     data_files = [{"name": Path(o.path).name, "object_id": o.object_id, "sha256": o.sha256, "maps": o.n_maps,

@@ -220,21 +220,25 @@ class ConfigReport:
 
 
 def _grasp_sizes(inputs: BuildInputs, hand: str):
-    """(joint names, energy terms, force directions, {split: [(object, G)]}) of one hand, checked across files."""
-    first: dict | None = None
+    """(joint names, energy terms, force directions, {split: [(object, G)]}) of one hand, checked across files.
+
+    A file of 0 grasps (an object where none was kept) must have the hand's joints; the columns
+    (energy terms, force directions) come from the files that have rows.
+    """
     counts: dict[str, list[tuple[ObjectRow, int]]] = {s: [] for s in SPLITS}
+    headers = []
     for o in inputs.objects:
         path = inputs.results.filtered_file(hand, o.object_id)
         h = filtered_header(path)
         if h["joint_names"] is None:
             raise InputError(path, "joint_names", "an attribute (the grasps file's, copied)", "missing")
-        if first is None:
-            first = h
-        else:
-            for key, what in (("joint_names", "joints"), ("energy_terms", "energy terms"), ("directions", "force directions")):
-                if h[key] != first[key]:
-                    raise InputError(path, key, f"the {what} {first[key]} (as in the other files of {hand})", h[key])
+        headers.append((path, h))
         counts[o.split].append((o, h["G"]))
+    first = next((h for _, h in headers if h["G"]), headers[0][1])
+    for path, h in headers:
+        for key, what in (("joint_names", "joints"), ("energy_terms", "energy terms"), ("directions", "force directions")):
+            if h[key] != first[key] and (h["G"] or key == "joint_names"):
+                raise InputError(path, key, f"the {what} {first[key]} (as in the other files of {hand})", h[key])
     return first["joint_names"], first["energy_terms"], first["directions"], counts
 
 

@@ -57,7 +57,8 @@ def _synthesize(args) -> int:
     res = synthesize_to_file(args.object, args.out, _config(args), split=args.split, progress=not args.no_progress)
     if args.report:
         write_text_atomic(args.report, json.dumps(
-            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept, "seconds": round(res.seconds, 1)},
+            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept, "failures": res.failures,
+             "seconds": round(res.seconds, 1)},
             indent=1, sort_keys=True) + "\n")
     print(args.out)
     return 0

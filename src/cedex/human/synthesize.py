@@ -98,6 +98,7 @@ class SynthesisResult:
     attempts: dict[str, int]  # grasp type -> attempts tested
     passed: dict[str, int]  # grasp type -> attempts that held in the physics test
     kept: dict[str, int]  # grasp type -> held and realised the type (thumb and another active part touch)
+    failures: dict[str, int]  # why attempts were not kept: physics failure reason or "type_not_realised" -> count
     wrist_pos: np.ndarray  # (M, 3) the kept grasps
     wrist_quat_wxyz: np.ndarray  # (M, 4)
     q: np.ndarray  # (M, D)
@@ -174,6 +175,10 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     attempts = {g: int(sum(t == g for t in types)) for g in config.grasp_types}
     passed = {g: int(sum(1 for t, s in zip(types, held) if t == g and s)) for g in config.grasp_types}
     kept = {g: int(sum(1 for t, s in zip(types, ok) if t == g and s)) for g in config.grasp_types}
+    # why attempts were not kept: the physics test's first failed phase, or the type not realised
+    reasons = [str(r) for r, h in zip(res.profiles["reference"].failure_reason, held) if not h]
+    reasons += ["type_not_realised"] * int(held.sum() - ok.sum())
+    failures = {r: reasons.count(r) for r in sorted(set(reasons))}
     contact, part = contact_all[realised], part_all[realised]
     kept_types = tuple(t for t, s in zip(types, ok) if s)
     hc = HumanContacts(
@@ -191,11 +196,12 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
             "attempts": json.dumps(attempts, sort_keys=True),
             "passed": json.dumps(passed, sort_keys=True),
             "kept": json.dumps(kept, sort_keys=True),
+            "failure_reasons": json.dumps(failures, sort_keys=True),
             "hand": model.name,
             "seed": int(config.seed),
         },
     )
-    return SynthesisResult(hc, attempts, passed, kept, pos[ok], quat[ok], q[ok], time.perf_counter() - t0)
+    return SynthesisResult(hc, attempts, passed, kept, failures, pos[ok], quat[ok], q[ok], time.perf_counter() - t0)
 
 
 def _realises(gt, contact: np.ndarray, part: np.ndarray, min_points: int) -> bool:
@@ -254,6 +260,9 @@ def synthesize_to_file(object_path: str | Path, out: str | Path, config: Synthes
     res = synthesize_object(record, config, progress=progress)
     hc = replace(res.contacts, split=split) if split else res.contacts
     write_human_contacts(out, hc)
+    if not hc.n_maps:
+        log.warning("%s: no attempt was kept (%s); wrote a valid file with 0 maps, which `cedex contact train` "
+                    "skips and counts", record.object_id, json.dumps(res.failures, sort_keys=True))
     log.info("%s: %d of %d attempts held (%.0f %%), %d kept, in %.0f s -> %s", record.object_id,
              sum(res.passed.values()), sum(res.attempts.values()), 100 * res.success_rate, sum(res.kept.values()),
              res.seconds, out)

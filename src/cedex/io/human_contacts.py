@@ -9,7 +9,8 @@ Layout (HDF5; every dataset at the root)::
 
     points      (N, 3)  float32  object surface points, object frame (centred), metres
     normals     (N, 3)  float32  unit outward normals at those points
-    contact     (M, N)  float32  M contact maps, values in [0, 1]
+    contact     (M, N)  float32  M contact maps, values in [0, 1]; M = 0 is a valid empty result
+                                 (no attempt held: ``cedex contact train`` skips and counts it)
     part        (M, N)  integer  index into ``part_names`` of the human part at each point
     grasp_type  (M,)    string   optional: a label per map (taxonomy name, sequence/frame id)
 
@@ -131,9 +132,9 @@ def _check(path, hc_points, normals, contact, part, names, n_points=None, normal
         raise InputError(path, NORMALS, "unit vectors (|n| = 1 within 0.01)",
                          f"lengths in [{lengths.min():.3g}, {lengths.max():.3g}]")
     c = np.asarray(contact)
-    if c.ndim != 2 or c.shape[1] != N or c.shape[0] < 1:
-        raise InputError(path, CONTACT, f"shape (M, N) with N = {N} (as points) and M >= 1", c.shape)
-    if c.dtype.kind not in "fiu" or not np.all(np.isfinite(c)) or c.min() < -1e-6 or c.max() > 1 + 1e-6:
+    if c.ndim != 2 or c.shape[1] != N:
+        raise InputError(path, CONTACT, f"shape (M, N) with N = {N} (as points) and M >= 0", c.shape)
+    if c.dtype.kind not in "fiu" or (c.size and (not np.all(np.isfinite(c)) or c.min() < -1e-6 or c.max() > 1 + 1e-6)):
         raise InputError(path, CONTACT, "finite values in [0, 1]",
                          f"{c.dtype}, range [{np.nanmin(c):.3g}, {np.nanmax(c):.3g}]" if c.dtype.kind in "fiu" else str(c.dtype))
     p = np.asarray(part)
