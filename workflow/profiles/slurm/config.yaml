@@ -11,7 +11,6 @@ keep-going: true
 printshellcmds: true
 show-failed-logs: true
 max-jobs-per-timespan: "50/1s"
-max-status-checks-per-timespan: "5/10s"
 default-resources:
   slurm_account: "YOUR_ACCOUNT"       # placeholder: sbatch --account
   slurm_partition: "YOUR_PARTITION"   # placeholder: sbatch --partition
