@@ -24,8 +24,14 @@ def test_dev_mesh_ingests(dev_objects_dir, tmp_path, fast_config, name):
     wt = rec.watertight_mesh()
     assert wt.is_watertight and wt.volume > 0 and rec.volume > 0
     assert np.isfinite(rec.points).all() and np.isfinite(rec.sdf_values).all()
-    # the substitute encloses no more than the hull of the wall it was grown from
-    assert rec.volume < 1.5 * rec.surface_mesh().convex_hull.volume + 1e-6
+    # the substitute encloses no more than the hull of the wall it was grown from, thickened by
+    # the shell: every vertex within shell + half a watertight-grid cell of each hull face plane
+    # (the grid spacing of watertight.grid_shell; a plane's distance never exceeds the distance
+    # to the hull). A volume ratio is no bound: a thin wall's shell can outgrow its hull.
+    hull = rec.surface_mesh().convex_hull
+    h = float(rec.surface_mesh().extents.max()) / max(fast_config.watertight_resolution - 8, 8)
+    plane_out = (wt.vertices @ hull.face_normals.T - (hull.face_normals * hull.triangles[:, 0]).sum(1)).max()
+    assert plane_out <= rec.shell_thickness + 0.5 * h, (plane_out, rec.shell_thickness, h)
     # the grid covers the object with margin: SDF positive on the grid border
     v = rec.sdf_values
     assert min(v[0].min(), v[-1].min(), v[:, 0].min(), v[:, -1].min(), v[:, :, 0].min(), v[:, :, -1].min()) > 0

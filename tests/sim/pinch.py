@@ -6,8 +6,8 @@ two fingers are kept when the closest pair of surface points of the two parts
 faces each other (both outward normals along the line joining them, at a
 distance inside the wanted range). Among those, the one whose pads the grasp
 controller moves most symmetrically toward each other, with the least sliding
-across the pads, and that leaves the rest of the hand clear of the box, becomes
-the grasp. The box's x axis is the pad-to-pad line and its x extent the pad
+across the pads, and that leaves the rest of the hand clear of the box (every
+other part ``clearance`` away, by the exact part SDFs), becomes the grasp. The box's x axis is the pad-to-pad line and its x extent the pad
 distance, so the pads touch the box faces at q and press them when the
 controller closes.
 """
@@ -50,8 +50,23 @@ def box_sdf(points: torch.Tensor, half: torch.Tensor) -> torch.Tensor:
     return q.clamp_min(0).norm(dim=-1) + q.amax(-1).clamp_max(0)
 
 
+def box_surface(half: torch.Tensor, per_axis: int = 24) -> torch.Tensor:
+    """Points on a grid over the six faces of the box of half extents ``half`` (3,): (6 per_axis^2, 3)."""
+    t = torch.linspace(-1.0, 1.0, per_axis, dtype=torch.float64)
+    u, v = torch.meshgrid(t, t, indexing="ij")
+    u, v = u.reshape(-1), v.reshape(-1)
+    faces = []
+    for axis in range(3):
+        a, b = [i for i in range(3) if i != axis]
+        for sign in (-1.0, 1.0):
+            f = torch.empty(u.numel(), 3, dtype=torch.float64)
+            f[:, axis], f[:, a], f[:, b] = sign, u, v
+            faces.append(f)
+    return torch.cat(faces) * half
+
+
 def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000, gap=(0.025, 0.045),
-               side: float = 0.02, seed: int = 0) -> Pinch:
+               side: float = 0.02, seed: int = 0, clearance: float = 0.002) -> Pinch:
     model = HandModel.load(hand, F64)
     pa, pb = (model.part_names.index(p) for p in parts)
     links = {model.link_index[l] for p in parts for l in model.spec.parts[model.part_names.index(p)].links}
@@ -119,7 +134,14 @@ def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000,
         pose_k = model.forward(torch.as_tensor(pw)[None], torch.as_tensor(Rw)[None], q[k:k + 1])
         sp, _ = model.surface_points(pose_k)
         pen = float((-box_sdf(sp[0], half)).clamp_min(0).max())
-        if pen < 5e-4:
+        # with the exact collision shapes (not the sampled points): the two pads touch the box
+        # (within 1 mm, either way) and every other part stays `clearance` away from it, so the
+        # pinch does not depend on where the hand's surface points happen to be sampled
+        part_gap = model.part_sdf(pose_k, box_surface(half)[None])[0].amin(0)  # (Bp,)
+        pads_touch = bool((part_gap[[pa, pb]].abs() < 1e-3).all())
+        others = [i for i in range(len(model.part_names)) if i not in (pa, pb)]
+        clear = bool((part_gap[others] > clearance).all())
+        if pen < 5e-4 and pads_touch and clear:
             return Pinch(q[k].numpy(), pw, matrix_to_quat_wxyz_np(Rw), (float(dist[k]), side, side),
                          float(dist[k]), float(cost[j]))
     raise RuntimeError(f"no pinch found for {hand}")

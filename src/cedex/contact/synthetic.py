@@ -249,6 +249,9 @@ def synthetic_hand(points: np.ndarray, normals: np.ndarray, grasp_type: str, rng
                 axis = _perp_unit(n_o, rng)
             axis /= np.linalg.norm(axis)
             hand.append(_capsule_points(pts[i] + n_o * (r + gap), axis, -n_o, r, HALF_LENGTH[seg], points_per_part, rng))
+        # the point where the part touches the object (on the plate, or the capsule's side facing
+        # it): sampled explicitly, so the designed contact registers whatever the random sampling
+        hand[-1] = np.concatenate([hand[-1], (pts[i] + n_o * gap)[None]])
         part.append(np.full(len(hand[-1]), HUMAN_PARTS.index(name)))
     return np.concatenate(hand), np.concatenate(part)
 
