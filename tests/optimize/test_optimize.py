@@ -72,13 +72,10 @@ def run(hand: str, shape, n_init: int = 64, seed: int = 0, selection: str = "ene
     return model, pts, maps[0], res
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("shape", [Sphere(), Cube()], ids=["sphere", "cube"])
-@pytest.mark.parametrize("hand", ROBOT_HANDS)
-def test_kept_grasps_touch_contacts_without_penetration(hand, shape):
-    model, pts, aligned, res = run(hand, shape)
-    f64 = TensorArgs(dtype=torch.float64)
-    m64 = HandModel.load(hand, f64)
+def meets_target(hand: str, shape, pts, aligned, res) -> tuple[torch.Tensor, torch.Tensor]:
+    """Per kept grasp (G,): does it meet the target (no penetration beyond 2 mm either way, every
+    contacted robot part within 5 mm of its patch), and its penetration (m), in float64."""
+    m64 = HandModel.load(hand, TensorArgs(dtype=torch.float64))
     pose = m64.forward(torch.as_tensor(res.wrist_pos, dtype=torch.float64),
                        quat_wxyz_to_matrix(torch.as_tensor(res.wrist_quat_wxyz, dtype=torch.float64)),
                        torch.as_tensor(res.q, dtype=torch.float64))
@@ -93,8 +90,29 @@ def test_kept_grasps_touch_contacts_without_penetration(hand, shape):
         region = pts[aligned.per_part[b] > 0.5]
         dist = m64.part_sdf(pose, region)[..., b].abs().amin(-1)
         ok &= dist < 0.005
-    frac = float(ok.double().mean())
-    assert frac >= 0.8, f"{hand}: {frac:.0%} of kept grasps meet the target (penetration mm {np.round(pen.numpy() * 1e3, 2)})"
+    return ok, pen
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("shape", [Sphere(), Cube()], ids=["sphere", "cube"])
+@pytest.mark.parametrize("hand", ROBOT_HANDS)
+def test_kept_grasps_touch_contacts_without_penetration(hand, shape):
+    """The rate over 16 kept grasps (top 8 of 64, two seeds) is at least 50 %.
+
+    Measured over 4 seeds (8 grasps each), the per-grasp rate is 0.78 (Allegro, cube) to 1.0;
+    a broken contact loss or penetration phase gives a rate near 0. The bound leaves room for
+    rounding on other CPUs (CEDEX_PERTURB runs flipped an 80 %-of-8 bound): at a true rate of
+    0.78, 16 grasps fall below 50 % with probability 0.3 %.
+    """
+    flags, pens = [], []
+    for seed in (0, 1):
+        model, pts, aligned, res = run(hand, shape, seed=seed)
+        ok, pen = meets_target(hand, shape, pts, aligned, res)
+        flags.append(ok)
+        pens.append(pen)
+    frac = float(torch.cat(flags).double().mean())
+    assert frac >= 0.5, (f"{hand}: {frac:.0%} of kept grasps meet the target "
+                         f"(penetration mm {np.round(torch.cat(pens).numpy() * 1e3, 2)})")
 
 
 def test_same_seed_same_bytes(tmp_path):

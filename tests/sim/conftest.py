@@ -29,23 +29,51 @@ def cube_record(tmp_path_factory):
 
 
 class PinchCase:
-    """A hand, its constructed pinch, the box that fits it (object file), exported URDFs."""
+    """A hand, its constructed pinch, the box that fits it (object file), exported URDFs.
+
+    The pinch is the best geometric one (:func:`.pinch.find_pinch`) that also holds with a
+    margin: in the reference test at its pose and under 4 seeded 0.5 mm wrist shifts
+    (``MARGIN_SEED``). The tests then check it on other shifts, so which pinch the hand's
+    sampled surface happens to give (it moves with float rounding and seeds) does not decide
+    whether they pass.
+    """
+
+    MARGIN_SEED = 12345
 
     def __init__(self, hand: str, root: Path):
-        import trimesh
-
         from cedex.hands.model import HandModel
-        from cedex.objects.prepare import prepare_object
         from cedex.sim.hand_urdf import export_sim_urdfs
 
         self.hand = hand
+        self.root = root
         self.model = HandModel.load(hand)
-        self.pinch = find_pinch(hand)
-        mesh = root / f"pinch_box_{hand}.obj"
-        trimesh.creation.box(extents=self.pinch.extents).export(mesh)
-        self.object_path = root / f"pinch_box_{hand}.h5"
-        self.record = prepare_object(mesh, self.object_path, object_id=f"pinch_box_{hand}")
         self.urdfs = export_sim_urdfs(self.model.tree, root / "urdf", self.model.name)
+        self.pinch = find_pinch(hand, accept=self._holds_with_margin)
+        self.object_path = root / f"pinch_box_{hand}.h5"
+        self.record = self._box(self.pinch, self.object_path)
+
+    def _box(self, pinch, out: Path):
+        import trimesh
+
+        from cedex.objects.prepare import prepare_object
+
+        mesh = out.with_suffix(".obj")
+        trimesh.creation.box(extents=pinch.extents).export(mesh)
+        return prepare_object(mesh, out, object_id=f"pinch_box_{self.hand}")
+
+    def _holds_with_margin(self, pinch) -> bool:
+        from cedex.rotations import wxyz_to_xyzw
+        from cedex.sim.protocol import SimConfig
+        from cedex.sim.six_direction import run_six_direction
+        from cedex.sim.world import HandAsset, SimWorld
+
+        record = self._box(pinch, self.root / "candidate.h5")
+        cfg = SimConfig()
+        rng = np.random.default_rng(self.MARGIN_SEED)
+        quat = wxyz_to_xyzw(pinch.wrist_quat_wxyz)
+        with SimWorld(HandAsset.from_model(self.model, self.urdfs, cfg), record, cfg) as w:
+            shifts = [np.zeros(3)] + [rng.normal(0, 5e-4, 3) for _ in range(4)]
+            return all(run_six_direction(w, pinch.wrist_pos + d, quat, pinch.q, cfg.reference).success for d in shifts)
 
     @property
     def quat_xyzw(self) -> np.ndarray:

@@ -15,6 +15,7 @@ controller closes.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 import torch
@@ -66,7 +67,9 @@ def box_surface(half: torch.Tensor, per_axis: int = 24) -> torch.Tensor:
 
 
 def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000, gap=(0.025, 0.045),
-               side: float = 0.02, seed: int = 0, clearance: float = 0.002) -> Pinch:
+               side: float = 0.02, seed: int = 0, clearance: float = 0.002,
+               accept: Callable[[Pinch], bool] | None = None) -> Pinch:
+    """The best geometric pinch (see the module) that ``accept`` (when given) takes too."""
     model = HandModel.load(hand, F64)
     pa, pb = (model.part_names.index(p) for p in parts)
     links = {model.link_index[l] for p in parts for l in model.spec.parts[model.part_names.index(p)].links}
@@ -142,6 +145,8 @@ def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000,
         others = [i for i in range(len(model.part_names)) if i not in (pa, pb)]
         clear = bool((part_gap[others] > clearance).all())
         if pen < 5e-4 and pads_touch and clear:
-            return Pinch(q[k].numpy(), pw, matrix_to_quat_wxyz_np(Rw), (float(dist[k]), side, side),
-                         float(dist[k]), float(cost[j]))
+            pinch = Pinch(q[k].numpy(), pw, matrix_to_quat_wxyz_np(Rw), (float(dist[k]), side, side),
+                          float(dist[k]), float(cost[j]))
+            if accept is None or accept(pinch):
+                return pinch
     raise RuntimeError(f"no pinch found for {hand}")
