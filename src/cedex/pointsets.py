@@ -53,3 +53,29 @@ def capped_convex_hull(points: np.ndarray, max_vertices: int) -> trimesh.Trimesh
         v = np.asarray(hull.vertices)
         hull = trimesh.convex.convex_hull(v[farthest_point_sampling(v, max_vertices, start=0)])
     return hull
+
+
+def fitted_convex_hull(points: np.ndarray, tolerance: float, min_vertices: int = 64) -> trimesh.Trimesh:
+    """The convex hull of ``points`` (M, 3) on the fewest farthest-point hull vertices (at least
+    ``min_vertices``) whose hull lies within ``tolerance`` (m) of the full hull.
+
+    A 64-vertex cap makes a 4 cm sphere's hull 2.7 mm smaller than the sphere; a
+    tolerance bounds that instead. The full hull's farthest point from a hull of
+    a subset of its vertices is one of its vertices, so checking those bounds the
+    deviation exactly. The count grows by half each try.
+    """
+    full = trimesh.convex.convex_hull(np.asarray(points, dtype=np.float64))
+    v = np.asarray(full.vertices)
+    m = len(v)
+    if m <= min_vertices:
+        return full
+    order = farthest_point_sampling(v, m - 1, start=0)
+    order = np.concatenate([order, np.setdiff1d(np.arange(m), order)])
+    n = min_vertices
+    while n < m:
+        sub = trimesh.convex.convex_hull(v[order[:n]])
+        _, dist, _ = trimesh.proximity.closest_point(sub, v)
+        if float(np.max(dist)) <= tolerance:
+            return sub
+        n = min(m, int(n * 1.5) + 1)
+    return full

@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 import trimesh
 
-from ..pointsets import capped_convex_hull
+from ..pointsets import fitted_convex_hull
 
 log = logging.getLogger(__name__)
 
@@ -29,7 +29,8 @@ class CollisionSettings:
     mcts_nodes: int = 8
     mcts_max_depth: int = 2
     resolution: int = 400
-    max_ch_vertex: int = 64
+    max_ch_vertex: int = 64  # CoACD's cap; hulls made here keep at least this many vertices
+    surface_tolerance: float = 3e-4  # m: hulls made here keep as many more vertices as it takes to stay this close
     max_input_faces: int = 1000  # the substitute is simplified to about this many faces first
     convex_tolerance: float = 0.01  # volume within 1 % of its hull -> the hull alone
     timeout: float = 10.0  # s; CoACD runs in a child process, past this the voxel decomposition stands in
@@ -112,7 +113,7 @@ def convex_decomposition(
     method = settings.method
     if method == "auto":
         method = "voxel" if thin else "coacd"
-    hull = capped_convex_hull(mesh.vertices, settings.max_ch_vertex)
+    hull = fitted_convex_hull(mesh.vertices, settings.surface_tolerance, settings.max_ch_vertex)
     if method == "hull":
         return ConvexParts.from_meshes([hull], "convex_hull")
     if mesh.volume >= (1 - settings.convex_tolerance) * _hull(mesh).volume:
@@ -127,7 +128,7 @@ def convex_decomposition(
         raise ValueError(f"collision method: expected auto, coacd, voxel or hull, got {settings.method!r}")
     try:
         parts = voxel_decomposition(mesh, sdf, settings.voxel_max_parts, settings.voxel_concavity)
-        parts = [capped_convex_hull(p.vertices, settings.max_ch_vertex) for p in parts]
+        parts = [fitted_convex_hull(p.vertices, settings.surface_tolerance, settings.max_ch_vertex) for p in parts]
         return ConvexParts.from_meshes(parts, "voxel")
     except Exception as e:  # pragma: no cover - qhull on degenerate input
         log.warning("voxel decomposition failed (%s); using the convex hull", e)
