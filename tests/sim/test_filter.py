@@ -85,6 +85,81 @@ def test_same_bytes_twice_and_with_two_workers(pinch_grasps, tmp_path):
     assert digest(paths[0]) == digest(paths[1]) == digest(paths[2])
 
 
+BOTH = dict(engines=["pybullet", "mujoco"])
+
+
+def test_mujoco_results_in_the_filtered_file(pinch_grasps, tmp_path):
+    """engines [pybullet, mujoco]: MuJoCo's flags, displacements and reasons under mujoco/; success stays pybullet's."""
+    case, grasps = pinch_grasps
+    out = tmp_path / "m.h5"
+    cfg = SimConfig.from_dict(dict(BOTH, max_penetration=0.005))
+    run_filter(HAND, grasps, case.object_path, out, cfg, workers=1, urdf=case.urdfs, progress=False)
+    f = read_filtered(out)
+    x = f.extras
+    assert x["mujoco/success"].tolist() == [True, False, False]
+    assert x["mujoco/failure_reason"].tolist() == ["ok", "no_contact", "penetration"]
+    assert x["mujoco/strict_failure_reason"].shape == (3,) and x["mujoco/success_strict"].dtype == bool
+    assert x["mujoco/displacement_m"].shape == (3, 6) and x["mujoco/strict_displacement_m"].shape == (3, 6)
+    assert np.nanmax(x["mujoco/displacement_m"][0]) < 0.02 < x["mujoco/displacement_m"][1, 0]
+    assert x["mujoco/q_after_close"].shape == (3, case.model.dof) and x["mujoco/contacts_after_close"][0] >= 2
+    assert f.success.tolist() == [True, False, False] and "pybullet/success" not in x
+    assert list(f.attrs["sim_engines"]) == ["pybullet", "mujoco"] and f.attrs["success_rule"] == "pybullet"
+    assert f.attrs["sim_engine_mujoco"].startswith("mujoco 4.")
+    # the default runs pybullet alone
+    plain = tmp_path / "p.h5"
+    run_filter(HAND, grasps, case.object_path, plain, SimConfig(max_penetration=0.005), urdf=case.urdfs, progress=False)
+    assert not any(k.startswith("mujoco/") for k in read_filtered(plain).extras)
+
+
+def test_success_rule_both_is_held_in_both(pinch_grasps, tmp_path):
+    """success_rule both: success = pybullet and MuJoCo, pybullet's own flags kept under pybullet/."""
+    from cedex.sim.run import FilterResult
+    from cedex.sim.parallel import ProfileResults
+
+    def res(flags):
+        return ProfileResults(np.array(flags), [], np.zeros((3, 6)), np.zeros(3), np.zeros((3, 1)), np.zeros(3, int),
+                              np.zeros(3, int))
+
+    pb, mj = {"reference": res([True, True, False]), "strict": res([True, False, False])}, \
+        {"reference": res([True, False, True]), "strict": res([False, False, False])}
+    r = FilterResult(np.zeros(3), np.zeros((3, 1), bool), pb, 0.0, {"mujoco": mj}, "both")
+    assert r.success.tolist() == [True, False, False] and r.success_strict.tolist() == [False, False, False]
+    r.success_rule = "mujoco"
+    assert r.success.tolist() == [True, False, True]
+    case, grasps = pinch_grasps
+    out = tmp_path / "b.h5"
+    run_filter(HAND, grasps, case.object_path, out, SimConfig.from_dict(dict(BOTH, success_rule="both")),
+               urdf=case.urdfs, progress=False)
+    f = read_filtered(out)
+    assert np.array_equal(f.success, f.extras["pybullet/success"] & f.extras["mujoco/success"])
+    assert f.attrs["success_rule"] == "both"
+
+
+def test_mujoco_same_bytes_twice_and_with_two_workers(pinch_grasps, tmp_path):
+    case, grasps = pinch_grasps
+    paths = []
+    for name, workers in (("a", 1), ("b", 1), ("c", 2)):
+        paths.append(tmp_path / f"{name}.h5")
+        run_filter(HAND, grasps, case.object_path, paths[-1], SimConfig.from_dict(BOTH), workers=workers,
+                   urdf=case.urdfs, progress=False)
+    assert digest(paths[0]) == digest(paths[1]) == digest(paths[2])
+
+
+@pytest.mark.parametrize("bad, field", [({"engines": ["mujoco"]}, "sim.engines"),
+                                        ({"engines": ["pybullet", "physx"]}, "sim.engines"),
+                                        ({"success_rule": "mujoco"}, "sim.success_rule"),
+                                        ({"success_rule": "either"}, "sim.success_rule"),
+                                        ({"engines": "mujoco"}, "sim.engines")])
+def test_engine_settings_are_checked(bad, field, tmp_path):
+    f = tmp_path / "sim.yaml"
+    import yaml
+
+    f.write_text(yaml.safe_dump({"sim": bad}))
+    with pytest.raises(InputError) as e:
+        SimConfig.from_yaml(f)
+    assert e.value.field == field and str(f) in str(e.value)
+
+
 @pytest.mark.skipif("allegro" not in builtin_names(), reason="no built-in allegro hand")
 def test_optimised_grasps_same_bytes_with_two_workers(cube_record, tmp_path):
     """Optimised grasps whose contacts differ from grasp to grasp: the file does not depend on the workers."""

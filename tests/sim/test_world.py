@@ -11,10 +11,12 @@ from cedex.hands.model import HandModel
 from cedex.hands.registry import builtin_names
 from cedex.rotations import matrix_to_quat_wxyz_np, random_rotations, wxyz_to_xyzw
 from cedex.sim.hand_urdf import export_sim_urdfs, split_tree
-from cedex.sim.protocol import SimConfig, direction_vector
+from cedex.sim.protocol import SimConfig
 from cedex.sim.six_direction import run_six_direction
 from cedex.sim.world import HandAsset, SimWorld
 from cedex.tensor_args import TensorArgs
+
+from .analytic import free_displacements
 
 F64 = TensorArgs(dtype=torch.float64)
 FAR = np.array([-10.0, -10.0, -10.0])  # a wrist the free object never comes near (it moves toward +x, +y, +z)
@@ -83,16 +85,7 @@ def test_object_alone_moves_as_f_equals_ma(profile, cube_record, tmp_path):
     out = run_six_direction(world, FAR, np.array([0, 0, 0, 1.0]), np.zeros(3), prof)
     assert not out.success and out.failure_reason == "no_contact"
     assert out.close_displacement_m == 0.0 and out.contacts_after_close == 0
-    # semi-implicit Euler, n steps of dt at acceleration a: x = a dt^2 n (n+1) / 2, v = a dt n
-    a, dt, n = prof.force_per_mass, cfg.dt, cfg.force_steps * cfg.substeps
-    pos, vel = np.zeros(3), np.zeros(3)
-    want = []
-    for d in cfg.directions:
-        u = direction_vector(d)
-        pos = pos + vel * n * dt + u * a * dt * dt * n * (n + 1) / 2
-        vel = vel + u * a * dt * n
-        want.append(np.linalg.norm(pos))
-    np.testing.assert_allclose(out.displacement_m, want, rtol=1e-6)
+    np.testing.assert_allclose(out.displacement_m, free_displacements(cfg, prof), rtol=1e-6)
     assert out.displacement_m[0] > 0.02  # it fails the test in the first phase
     world.close()
 

@@ -268,6 +268,7 @@ properties:
           max_force: {$ref: "#/$defs/posnum"}
           max_force_prismatic: {$ref: "#/$defs/posnum"}
           velocity_gain: {$ref: "#/$defs/nonnegnum"}
+          armature: {$ref: "#/$defs/nonnegnum", description: "kg m^2 added to every finger joint (MuJoCo only)"}
       solver_iterations: {$ref: "#/$defs/posint"}
       friction_anchor: {type: boolean}
       open_delta: {anyOf: [{$ref: "#/$defs/fraction"}, {type: "null"}]}
@@ -278,6 +279,18 @@ properties:
       max_angular_speed: {$ref: "#/$defs/posnum"}
       stop_on_failure: {type: boolean}
       contact_distance: {$ref: "#/$defs/posnum"}
+      engines:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [pybullet, mujoco]}
+        contains: {const: pybullet}
+        description: "simulators of the six-direction test (pybullet is the reference; mujoco adds mujoco/* to the filtered files)"
+      success_rule:
+        enum: [pybullet, mujoco, both]
+        description: "which engine decides success (both: held in both; mujoco needs it in engines)"
+      mujoco_impratio: {type: number, minimum: 1, description: "MuJoCo's friction-to-normal impedance ratio (elliptic cones)"}
+      mujoco_condim: {enum: [3, 4, 6], description: "MuJoCo's contact dimension (4: with torsional friction)"}
       reference: {$ref: "#/$defs/sim_profile"}
       strict: {$ref: "#/$defs/sim_profile"}
 

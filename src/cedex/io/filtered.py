@@ -14,6 +14,15 @@ stopped), ``touched (G,N)`` (object points within
 ``contact_distance`` of the hand at the grasp pose, for surface coverage), and
 attributes ``directions``, ``displacement_threshold``, ``contact_distance``,
 ``failure_reasons`` (the vocabulary), ``sim_config`` (JSON), ``sim_engine``.
+
+With ``sim.engines`` naming MuJoCo (attributes ``sim_engines``, ``success_rule``,
+``sim_engine_mujoco``): ``mujoco/success``, ``mujoco/success_strict`` (G) and, per
+profile (prefix ``strict_`` for the strict one), ``mujoco/displacement_m (G,K)``,
+``mujoco/failure_reason (G)``, ``mujoco/q_after_close (G,D)``,
+``mujoco/close_displacement_m (G)``, ``mujoco/contacts_after_close (G)``. The
+contract's ``success`` / ``success_strict`` follow ``success_rule`` (pybullet's by
+default); under another rule ``pybullet/success`` and ``pybullet/success_strict``
+keep pybullet's.
 """
 
 from __future__ import annotations
@@ -123,14 +132,14 @@ def read_filtered(path: str | Path) -> FilteredFile:
         for name in ("close_displacement_m", "contacts_after_close", "touched"):
             if name in f:
                 extras[name] = np.asarray(f[name])
-        for group in ("strict", "trajectory"):
+        for group in ("strict", "trajectory", "mujoco", "pybullet"):
             if group in f:
                 for k, v in f[group].items():
                     extras[f"{group}/{k}"] = np.asarray(v)
     reasons = [x.decode() if isinstance(x, bytes) else str(x) for x in arr["failure_reason"].tolist()]
-    if "strict/failure_reason" in extras:
-        extras["strict/failure_reason"] = np.asarray(
-            [x.decode() if isinstance(x, bytes) else str(x) for x in extras["strict/failure_reason"].tolist()])
+    for name in ("strict/failure_reason", "mujoco/failure_reason", "mujoco/strict_failure_reason"):
+        if name in extras:
+            extras[name] = np.asarray([x.decode() if isinstance(x, bytes) else str(x) for x in extras[name].tolist()])
     if "directions" in attrs and len(attrs["directions"]) != K:
         raise InputError(path, "displacement_m", f"one column per direction {attrs['directions']}", K)
     return FilteredFile(

@@ -20,7 +20,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..rotations import wxyz_to_xyzw
-from .protocol import SimConfig
+from .protocol import ENGINES, SimConfig
 from .six_direction import PENETRATION, Outcome, empty_trajectory, run_six_direction
 from .world import HandAsset, SimWorld
 
@@ -60,17 +60,28 @@ class ProfileResults:
         )
 
 
+def make_world(engine: str, hand: HandAsset, record, config: SimConfig):
+    """The world of ``engine`` (one of :data:`ENGINES`) for one hand x object."""
+    if engine == "pybullet":
+        return SimWorld(hand, record, config)
+    if engine == "mujoco":
+        from .mujoco_world import MujocoWorld
+
+        return MujocoWorld(hand, record, config)
+    raise ValueError(f"physics engine: expected one of {list(ENGINES)}, got {engine!r}")
+
+
 # ----------------------------------------------------------------------------- worker side
-_WORLD: SimWorld | None = None
+_WORLD = None
 
 
-def _init_worker(hand: HandAsset, record, config: SimConfig) -> None:
+def _init_worker(hand: HandAsset, record, config: SimConfig, engine: str = "pybullet") -> None:
     global _WORLD
     logging.getLogger("cedex").setLevel(logging.WARNING)
-    _WORLD = SimWorld(hand, record, config)
+    _WORLD = make_world(engine, hand, record, config)
 
 
-def _simulate(world: SimWorld, pos, quat_xyzw, q, trajectory: bool = False) -> tuple[Outcome, ...]:
+def _simulate(world, pos, quat_xyzw, q, trajectory: bool = False) -> tuple[Outcome, ...]:
     """Both profiles of one grasp (the reference one with its trajectory when asked); Python's cyclic
     GC paused meanwhile (pybullet's calls make many short-lived tuples, and collections cost a few %
     of the run; no cycles are made here)."""
@@ -92,9 +103,9 @@ def _grasp_task(task) -> tuple[int, tuple[Outcome, ...]]:
 # ----------------------------------------------------------------------------- caller side
 def simulate_grasps(hand: HandAsset, record, wrist_pos: np.ndarray, wrist_quat_wxyz: np.ndarray, q: np.ndarray,
                     config: SimConfig, workers: int = 1, skip: np.ndarray | None = None,
-                    progress: bool = True, desc: str = "physics test", trajectory: bool = False
-                    ) -> dict[str, ProfileResults]:
-    """Run the six-direction test of every grasp under both profiles.
+                    progress: bool = True, desc: str = "physics test", trajectory: bool = False,
+                    engine: str = "pybullet") -> dict[str, ProfileResults]:
+    """Run the six-direction test of every grasp under both profiles in ``engine`` (pybullet or mujoco).
 
     wrist_pos (G,3), wrist_quat_wxyz (G,4), q (G,D) in the object frame; ``skip``
     (G,) marks grasps not to simulate (they fail with reason ``penetration``);
@@ -116,14 +127,14 @@ def simulate_grasps(hand: HandAsset, record, wrist_pos: np.ndarray, wrist_quat_w
     bar = tqdm(total=G, desc=desc, unit="grasp", disable=not progress, initial=int(skip.sum()))
     try:
         if workers == 1 or len(tasks) <= 1:
-            with SimWorld(hand, record, config) as world:
+            with make_world(engine, hand, record, config) as world:
                 for i, pos, qt, qq, tr in tasks:
                     outcomes[i] = _simulate(world, pos, qt, qq, tr)
                     bar.update(1)
         else:
             ctx = mp.get_context("spawn")
             log.info("physics test: %d grasps on %d worker processes", len(tasks), workers)
-            with ctx.Pool(workers, initializer=_init_worker, initargs=(hand, record, config)) as pool:
+            with ctx.Pool(workers, initializer=_init_worker, initargs=(hand, record, config, engine)) as pool:
                 for i, res in pool.imap_unordered(_grasp_task, tasks, chunksize=1):
                     outcomes[i] = res
                     bar.update(1)

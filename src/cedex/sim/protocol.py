@@ -27,6 +27,8 @@ from ..errors import InputError
 
 G = 9.81  # m/s^2, for the strict profile's force
 DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z")
+ENGINES = ("pybullet", "mujoco")
+SUCCESS_RULES = ("pybullet", "mujoco", "both")
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
 
@@ -74,6 +76,12 @@ class DriveConfig:
     10-100 times the test's forces on 0.01-1 kg objects) and a constructed pinch
     holds under 0.5 mm pose perturbations, where 0.5 N m or more does not
     (see tests/sim).
+
+    ``armature`` (kg m^2, MuJoCo only): rotor inertia added to every finger joint.
+    MuJoCo integrates a saturated drive explicitly: on a 1e-6 kg m^2 link, 0.1 N m
+    changes the joint speed by 50 rad/s a step and the finger chatters. With 1e-3
+    the step is 0.5 rad/s and a free finger follows the first-order approach above
+    (within 0.02 rad over the 1 s close); pybullet's velocity motor needs none.
     """
 
     stiffness: float = 1000.0
@@ -81,6 +89,7 @@ class DriveConfig:
     max_force: float = 0.1
     max_force_prismatic: float = 5.0
     velocity_gain: float = 1.0
+    armature: float = 1e-3
 
     def position_gain(self, dt: float) -> float:
         """pybullet's positionGain for physics step ``dt`` (s), capped at 1 (reach the target in one step)."""
@@ -108,7 +117,12 @@ class SimConfig:
     ``stop_on_failure`` ends a grasp's simulation after the first force phase whose
     displacement reaches the threshold; the later phases' displacements are NaN
     (success is the same either way). ``contact_distance`` is the filter stage's
-    touch distance for surface coverage.
+    touch distance for surface coverage. ``engines``: the simulators that run the test
+    (pybullet always, the reference; ``mujoco`` beside it, :mod:`.mujoco_world`);
+    ``success_rule`` says which decides ``success`` (``both``: held in both).
+    ``mujoco_impratio`` and ``mujoco_condim``: the
+    MuJoCo world's friction-to-normal impedance ratio and contact dimension (see
+    :mod:`.mujoco_world`).
     """
 
     time_step: float = 0.01
@@ -128,6 +142,10 @@ class SimConfig:
     max_angular_speed: float = 1000.0
     stop_on_failure: bool = True
     contact_distance: float = 0.005
+    engines: tuple[str, ...] = ("pybullet",)
+    success_rule: str = "pybullet"
+    mujoco_impratio: float = 100.0
+    mujoco_condim: int = 4
     reference: SimProfile = REFERENCE
     strict: SimProfile = STRICT
 
@@ -142,6 +160,18 @@ class SimConfig:
                 bad(name, "a positive number", v)
         if not (isinstance(self.substeps, int) and self.substeps >= 1):
             bad("substeps", "an integer >= 1", self.substeps)
+        if (not self.engines or any(e not in ENGINES for e in self.engines) or "pybullet" not in self.engines
+                or len(set(self.engines)) != len(self.engines)):
+            bad("engines", f"a list of distinct engines from {list(ENGINES)} that includes pybullet (the reference)",
+                list(self.engines))
+        if self.success_rule not in SUCCESS_RULES:
+            bad("success_rule", f"one of {list(SUCCESS_RULES)}", self.success_rule)
+        if self.success_rule in ("mujoco", "both") and "mujoco" not in self.engines:
+            bad("success_rule", f"a rule whose engines run (sim.engines is {list(self.engines)})", self.success_rule)
+        if not (isinstance(self.mujoco_impratio, (int, float)) and self.mujoco_impratio >= 1):
+            bad("mujoco_impratio", "a number >= 1", self.mujoco_impratio)
+        if self.mujoco_condim not in (3, 4, 6):
+            bad("mujoco_condim", "3, 4 or 6", self.mujoco_condim)
         if not (isinstance(self.solver_iterations, int) and self.solver_iterations >= 1):
             bad("solver_iterations", "an integer >= 1", self.solver_iterations)
         if not self.directions or any(d not in DIRECTIONS for d in self.directions):
@@ -162,6 +192,8 @@ class SimConfig:
         for k in ("stiffness", "damping", "max_force", "max_force_prismatic"):
             if not getattr(d, k) > 0:
                 bad(f"drive.{k}", "a positive number", getattr(d, k))
+        if not d.armature >= 0:
+            bad("drive.armature", "a non-negative number", d.armature)
 
     # ------------------------------------------------------------------ derived
     @property
@@ -198,10 +230,11 @@ class SimConfig:
         for name, base in (("reference", REFERENCE), ("strict", STRICT)):
             if name in data:
                 data[name] = _sub(SimProfile, base, data[name], f"sim.{name}", file, fixed=("name",))
-        if "directions" in data:
-            if not isinstance(data["directions"], (list, tuple)):
-                raise InputError(file, "sim.directions", f"a list of {list(DIRECTIONS)}", data["directions"])
-            data["directions"] = tuple(str(d) for d in data["directions"])
+        for name, vocab in (("directions", DIRECTIONS), ("engines", ENGINES)):
+            if name in data:
+                if not isinstance(data[name], (list, tuple)):
+                    raise InputError(file, f"sim.{name}", f"a list of {list(vocab)}", data[name])
+                data[name] = tuple(str(d) for d in data[name])
         try:
             return cls(**data)
         except InputError as e:
@@ -224,6 +257,7 @@ class SimConfig:
     def to_dict(self) -> dict:
         d = asdict(self)
         d["directions"] = list(self.directions)
+        d["engines"] = list(self.engines)
         return d
 
     def with_(self, **kw) -> "SimConfig":

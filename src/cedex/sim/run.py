@@ -2,7 +2,10 @@
 
 Checks the inputs (joint names, object id, finite poses), measures each grasp's
 initial penetration and the object points it touches, runs the six-direction
-test under the reference and strict profiles, and writes the filtered file.
+test under the reference and strict profiles in every engine of
+``sim.engines`` (pybullet, and MuJoCo beside it), and writes the filtered file:
+the pybullet results in the contract's datasets, MuJoCo's under ``mujoco/``,
+``success`` / ``success_strict`` by ``sim.success_rule``.
 """
 
 from __future__ import annotations
@@ -11,7 +14,7 @@ import json
 import logging
 import tempfile
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -35,16 +38,26 @@ class FilterResult:
 
     penetration_m: np.ndarray  # (G,)
     touched: np.ndarray  # (G, N) bool
-    profiles: dict[str, ProfileResults]
+    profiles: dict[str, ProfileResults]  # pybullet's, by profile
     seconds: float
+    others: dict[str, dict[str, ProfileResults]] = field(default_factory=dict)  # engine -> profile -> results
+    success_rule: str = "pybullet"
+
+    def decided(self, profile: str) -> np.ndarray:
+        """(G,) success of ``profile`` by the success rule (pybullet's, MuJoCo's, or held in both)."""
+        pb = self.profiles[profile].success
+        if self.success_rule == "pybullet":
+            return pb
+        mj = self.others["mujoco"][profile].success
+        return mj if self.success_rule == "mujoco" else pb & mj
 
     @property
     def success(self) -> np.ndarray:
-        return self.profiles["reference"].success
+        return self.decided("reference")
 
     @property
     def success_strict(self) -> np.ndarray:
-        return self.profiles["strict"].success
+        return self.decided("strict")
 
 
 def check_grasps(grasps: GraspFile, path, model, record) -> None:
@@ -83,7 +96,37 @@ def filter_grasps(model, record, grasps: GraspFile, config: SimConfig, urdf, wor
     hand = HandAsset.from_model(model, urdf, config)
     profiles = simulate_grasps(hand, record, grasps.wrist_pos, quat, grasps.q, config,
                                workers=workers, skip=skip, progress=progress, desc=desc, trajectory=trajectory)
-    return FilterResult(pen, touched, profiles, time.perf_counter() - t0)
+    others = {e: simulate_grasps(hand, record, grasps.wrist_pos, quat, grasps.q, config, workers=workers, skip=skip,
+                                 progress=progress, desc=f"{desc} [{e}]", engine=e)
+              for e in config.engines if e != "pybullet"}
+    return FilterResult(pen, touched, profiles, time.perf_counter() - t0, others, config.success_rule)
+
+
+def engine_extras(engine: str, profiles: dict[str, ProfileResults]) -> dict[str, np.ndarray]:
+    """One engine's results as filtered-file datasets under ``{engine}/`` (both profiles)."""
+    ref, strict = profiles["reference"], profiles["strict"]
+    out = {}
+    for prefix, r in (("", ref), ("strict_", strict)):
+        out.update({
+            f"{engine}/{prefix}displacement_m": r.displacement_m,
+            f"{engine}/{prefix}failure_reason": np.asarray(r.failure_reason, dtype=str),
+            f"{engine}/{prefix}q_after_close": r.q_after_close,
+            f"{engine}/{prefix}close_displacement_m": r.close_displacement_m,
+            f"{engine}/{prefix}contacts_after_close": r.contacts_after_close,
+        })
+    out[f"{engine}/success"] = ref.success
+    out[f"{engine}/success_strict"] = strict.success
+    return out
+
+
+def engine_attrs(config: SimConfig) -> dict:
+    """The filtered file's attributes naming the engines and the success rule."""
+    attrs = {"sim_engines": list(config.engines), "success_rule": config.success_rule}
+    if "mujoco" in config.engines:
+        import mujoco
+
+        attrs["sim_engine_mujoco"] = f"mujoco {mujoco.__version__}"
+    return attrs
 
 
 def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Path, out: str | Path,
@@ -127,12 +170,17 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
         "strict/failure_reason": np.asarray(strict.failure_reason, dtype=str),
         "strict/close_displacement_m": strict.close_displacement_m,
     }
+    for engine, profiles in res.others.items():
+        extras.update(engine_extras(engine, profiles))
+    if config.success_rule != "pybullet":  # the contract's success is then not pybullet's: keep pybullet's too
+        extras["pybullet/success"] = ref.success
+        extras["pybullet/success_strict"] = strict.success
     if ref.trajectory is not None:
         extras.update({f"trajectory/{k}": v for k, v in ref.trajectory.items()})
         extras["trajectory/time_s"] = np.arange(ref.trajectory["object_pos"].shape[1]) * config.time_step
     write_filtered(
         out, grasps_path,
-        success=ref.success, success_strict=strict.success,
+        success=res.success, success_strict=res.success_strict,
         displacement_m=ref.displacement_m, q_after_close=ref.q_after_close,
         penetration_m=res.penetration_m, failure_reason=ref.failure_reason,
         extras=extras,
@@ -145,9 +193,13 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
             "failure_reasons": failure_reasons(config),
             "sim_config": json.dumps(config.to_dict(), sort_keys=True),
             "sim_engine": f"pybullet (API {pybullet.getAPIVersion()})",
+            **engine_attrs(config),
         },
     )
     G = len(res.penetration_m)
-    log.info("%s x %s: %d grasps in %.1f s; success %d/%d (strict %d/%d) -> %s", model.name, record.object_id, G,
+    for engine, profiles in res.others.items():
+        log.info("%s x %s: %s success %d/%d (strict %d/%d)", model.name, record.object_id, engine,
+                 int(profiles["reference"].success.sum()), G, int(profiles["strict"].success.sum()), G)
+    log.info("%s x %s: %d grasps in %.1f s; pybullet success %d/%d (strict %d/%d) -> %s", model.name, record.object_id, G,
              res.seconds, int(ref.success.sum()), G, int(strict.success.sum()), G, out)
     return res

@@ -34,13 +34,16 @@ Failure reasons (``failure_reason``), first that applies:
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .protocol import SimConfig, SimProfile, direction_vector
-from .world import SimWorld
+
+if TYPE_CHECKING:
+    from .mujoco_world import MujocoWorld
+    from .world import SimWorld
 
 OK = "ok"
 PENETRATION = "penetration"
@@ -94,19 +97,10 @@ def empty_trajectory(config: SimConfig, dof: int) -> Trajectory:
     return Trajectory(np.full((T, 3), np.nan), np.full((T, 4), np.nan), np.full((T, dof), np.nan))
 
 
-def _blown(world: SimWorld, config: SimConfig) -> bool:
-    """Non-finite object velocity, or faster than the limits (plain floats: called every control step)."""
-    lin, ang = world.p.getBaseVelocity(world.obj, physicsClientId=world.client)
-    v2 = lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]
-    w2 = ang[0] * ang[0] + ang[1] * ang[1] + ang[2] * ang[2]
-    if not (math.isfinite(v2) and math.isfinite(w2)):
-        return True
-    return v2 > config.max_linear_speed ** 2 or w2 > config.max_angular_speed ** 2
-
-
-def run_six_direction(world: SimWorld, wrist_pos: np.ndarray, wrist_quat_xyzw: np.ndarray, q: np.ndarray,
+def run_six_direction(world: "SimWorld | MujocoWorld", wrist_pos: np.ndarray, wrist_quat_xyzw: np.ndarray, q: np.ndarray,
                       profile: SimProfile, config: SimConfig | None = None, trajectory: bool = False) -> Outcome:
-    """Simulate one grasp: wrist (3,), (4,) xyzw in the object frame, q (D,) in the hand's joint order.
+    """Simulate one grasp: wrist (3,), (4,) xyzw in the object frame, q (D,) in the hand's joint order,
+    in either engine's world (:class:`.world.SimWorld`, :class:`.mujoco_world.MujocoWorld`).
 
     ``trajectory`` also records the object pose and the joints at every control step (for audits).
     """
@@ -136,7 +130,7 @@ def run_six_direction(world: SimWorld, wrist_pos: np.ndarray, wrist_quat_xyzw: n
         steps += cfg.substeps
         t += 1
         record()
-        if _blown(world, cfg):
+        if world.blown():
             return outcome(False, UNSTABLE)
     p0 = world.object_position()
     if not np.all(np.isfinite(p0)):
@@ -154,7 +148,7 @@ def run_six_direction(world: SimWorld, wrist_pos: np.ndarray, wrist_quat_xyzw: n
             steps += cfg.substeps
             t += 1
             record()
-            if _blown(world, cfg):
+            if world.blown():
                 return outcome(False, UNSTABLE, close_disp, q_after, contacts)
         pk = world.object_position()
         if not np.all(np.isfinite(pk)):

@@ -22,6 +22,7 @@ in a fresh world, and with any number of worker processes).
 from __future__ import annotations
 
 import logging
+import math
 from dataclasses import dataclass, replace
 from pathlib import Path
 
@@ -253,6 +254,15 @@ class SimWorld:
                 com, _ = p.getBasePositionAndOrientation(self.obj, physicsClientId=cid)
                 p.applyExternalForce(self.obj, -1, force, com, p.WORLD_FRAME, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
+
+    def blown(self) -> bool:
+        """Non-finite object velocity, or faster than the config's limits (plain floats: called every control step)."""
+        lin, ang = self.p.getBaseVelocity(self.obj, physicsClientId=self.client)
+        v2 = lin[0] * lin[0] + lin[1] * lin[1] + lin[2] * lin[2]
+        w2 = ang[0] * ang[0] + ang[1] * ang[1] + ang[2] * ang[2]
+        if not (math.isfinite(v2) and math.isfinite(w2)):
+            return True
+        return v2 > self.config.max_linear_speed ** 2 or w2 > self.config.max_angular_speed ** 2
 
     # ------------------------------------------------------------------ read-outs
     def object_position(self) -> np.ndarray:
