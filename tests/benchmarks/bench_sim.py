@@ -174,30 +174,46 @@ def run_one(hand: str, objects: list[str], grasps: int, workdir: Path) -> dict:
     }
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+def add_sim_arguments(ap: argparse.ArgumentParser, out: str) -> None:
+    """The options the physics benchmarks share (hands, objects, grasps per object, output, cache)."""
     ap.add_argument("--hands", nargs="*", default=["allegro", "shadow"])
     ap.add_argument("--objects", nargs="*", default=list(DEFAULT_OBJECTS))
     ap.add_argument("--grasps", type=int, default=16, help="grasps per object")
-    ap.add_argument("--out", default="results/bench/sim.json")
+    ap.add_argument("--out", default=out)
     ap.add_argument("--workdir", default=None, help="cache of objects and grasps (default: beside --out)")
     ap.add_argument("--one", help=argparse.SUPPRESS)
-    a = ap.parse_args(argv)
+
+
+def workdir_of(a: argparse.Namespace) -> Path:
+    """The cache folder of objects and grasps (made if missing)."""
     workdir = Path(a.workdir or Path(a.out).parent)
     workdir.mkdir(parents=True, exist_ok=True)
+    return workdir
+
+
+def run_hands(script: str, a: argparse.Namespace, workdir: Path, describe, extra: list[str] = ()) -> None:
+    """Prepare the objects once, then run ``script --one HAND`` per hand and write ``a.out``."""
+    for obj in a.objects:
+        object_file(obj, workdir)
+    run_per_hand(script, [resolve_hand(h) for h in a.hands],
+                 ["--objects", *a.objects, "--grasps", str(a.grasps), "--out", a.out, "--workdir", str(workdir),
+                  *extra], describe, a.out)
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_sim_arguments(ap, "results/bench/sim.json")
+    a = ap.parse_args(argv)
+    workdir = workdir_of(a)
     if a.one:
         print(json.dumps(run_one(a.one, a.objects, a.grasps, workdir)))
         return 0
-    for obj in a.objects:
-        object_file(obj, workdir)
     def describe(r):
         return (f"{r['hand']:<14} {r['grasps']} grasps on {len(r['objects'])} objects: {r['cpu_s']:.1f} CPU s -> "
                 f"{r['grasps_per_s_per_core']:.2f} grasps/s/core ({r['us_per_physics_step']:.0f} us/physics step), "
                 f"success {100 * r['success_rate']:.0f} % (strict {100 * r['success_rate_strict']:.0f} %)")
 
-    run_per_hand(__file__, [resolve_hand(h) for h in a.hands],
-                 ["--objects", *a.objects, "--grasps", str(a.grasps), "--out", a.out, "--workdir", str(workdir)],
-                 describe, a.out)
+    run_hands(__file__, a, workdir, describe)
     return 0
 
 

@@ -60,3 +60,15 @@ def test_tolerance_is_a_setting():
     fine = fitted_convex_hull(sphere.vertices, CollisionSettings().surface_tolerance, 64)
     coarse = fitted_convex_hull(sphere.vertices, 2e-3, 64)
     assert 64 <= len(coarse.vertices) < len(fine.vertices)
+
+
+def test_plane_split_torus_within_tolerance():
+    """method split: a torus's parts lie within 0.3 mm of it (CoACD's bridge its hole by millimetres)."""
+    from cedex.objects.collision import convex_decomposition
+
+    torus = trimesh.creation.torus(0.03, 0.01, major_sections=24, minor_sections=12)
+    parts = convex_decomposition(torus, CollisionSettings(method="split"))
+    assert parts.method == "split" and 8 < parts.n_parts <= CollisionSettings().split_max_parts
+    dev = surface_deviation(parts, torus, n=20000)
+    assert dev.max <= TOL, dev.max
+    assert not any(parts.part(i).contains([[0.0, 0.0, 0.0]])[0] for i in range(parts.n_parts))

@@ -36,7 +36,9 @@ class CollisionSettings:
     timeout: float = 10.0  # s; CoACD runs in a child process, past this the voxel decomposition stands in
     # auto: CoACD for closed sources, the voxel decomposition for grid_shell substitutes
     # (thin walls: CoACD needs 5-90 s there and would mostly hit the timeout)
-    method: str = "auto"  # auto | coacd | voxel | hull
+    # split: planes cut the solid until every hull is within surface_tolerance (objects.plane_split; many parts)
+    method: str = "auto"  # auto | coacd | voxel | split | hull
+    split_max_parts: int = 256
     voxel_max_parts: int = 32
     voxel_concavity: float = 0.1  # split a part while hull volume exceeds its solid volume by this fraction
 
@@ -47,7 +49,7 @@ class ConvexParts:
     faces: np.ndarray  # (F,3) GLOBAL indices into vertices
     part_vertex_offsets: np.ndarray  # (P+1,)
     part_face_offsets: np.ndarray  # (P+1,)
-    method: str  # coacd | voxel | convex_hull | single_hull
+    method: str  # coacd | voxel | split | convex_hull | single_hull
 
     @property
     def n_parts(self) -> int:
@@ -118,6 +120,11 @@ def convex_decomposition(
         return ConvexParts.from_meshes([hull], "convex_hull")
     if mesh.volume >= (1 - settings.convex_tolerance) * _hull(mesh).volume:
         return ConvexParts.from_meshes([hull], "single_hull")
+    if method == "split":
+        from .plane_split import plane_split_decomposition
+
+        return ConvexParts.from_meshes(
+            plane_split_decomposition(mesh, settings.surface_tolerance, settings.split_max_parts), "split")
     if method == "coacd":
         try:
             parts = _run_coacd(mesh, settings, seed)
@@ -125,7 +132,7 @@ def convex_decomposition(
         except Exception as e:
             log.warning("CoACD gave no decomposition (%s); using the voxel decomposition", e)
     elif method != "voxel":
-        raise ValueError(f"collision method: expected auto, coacd, voxel or hull, got {settings.method!r}")
+        raise ValueError(f"collision method: expected auto, coacd, voxel, split or hull, got {settings.method!r}")
     try:
         parts = voxel_decomposition(mesh, sdf, settings.voxel_max_parts, settings.voxel_concavity)
         parts = [fitted_convex_hull(p.vertices, settings.surface_tolerance, settings.max_ch_vertex) for p in parts]
