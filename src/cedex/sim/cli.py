@@ -4,7 +4,8 @@ from __future__ import annotations
 
 
 def register(sub) -> None:
-    p = sub.add_parser("filter", help="validate grasps in pybullet (six-direction test) and write the filtered file")
+    p = sub.add_parser("filter", help="validate grasps in pybullet (six-direction test; MuJoCo beside it with "
+                                      "--set engines=[pybullet,mujoco]) and write the filtered file")
     p.add_argument("--hand", required=True, help="built-in hand name or spec file")
     p.add_argument("--grasps", required=True, help="grasps file (results/grasps/{hand}/{object}.h5)")
     p.add_argument("--object", required=True, help="object file (results/objects/{object}.h5)")

@@ -1,6 +1,7 @@
 """Grasps across worker processes; the results do not depend on how many.
 
-Each worker holds one :class:`~.world.SimWorld` (URDF and object loaded once)
+Each worker holds one world of the engine asked for (:class:`~.world.SimWorld` or
+:class:`~.mujoco_world.MujocoWorld`; URDF and object loaded once)
 and every grasp restarts from that world's snapshot, so a grasp's outcome is a
 function of the grasp alone: any split of the grasps over any number of
 processes gives the same bits. ``workers=1`` runs in this process (no pool).
