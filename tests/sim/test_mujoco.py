@@ -36,7 +36,7 @@ def test_constructed_pinch_holds(hand, pinch_cases):
     assert np.nanmax(out.displacement_m) < w.config.displacement_threshold
 
 
-@pytest.mark.parametrize("hand", [h for h in ("leap", "allegro") if h in PINCH_HANDS])
+@pytest.mark.parametrize("hand", PINCH_HANDS)
 def test_pinch_holds_under_small_wrist_shifts(hand, pinch_cases):
     """Not a knife edge: 0.5 mm wrist shifts keep at least 3 of 4 holding."""
     case = pinch_cases(hand)

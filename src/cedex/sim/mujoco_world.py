@@ -19,8 +19,9 @@ geoms' (pybullet multiplies them; with the profiles' equal values MuJoCo gets
 3.0 / 1.0 as the reference PhysX validator does, pybullet 9.0 / 1.0), contacts are
 soft (its default solref/solimp) with elliptic friction cones, made stiff against slip by
 ``mujoco_impratio`` (100: at MuJoCo's default 1, and at 10, the constructed Allegro and
-Shadow pinches creep out under the squeeze) and with torsional friction (``mujoco_condim``
-4: the pads resist the object's spin, as PhysX's patch friction does), convex-convex contacts give several points
+Shadow pinches creep out under the squeeze), ``mujoco_condim`` 3 (sliding friction only:
+torsional friction, 4, held fewer optimised sphere grasps and fewer shifted Shadow pinches),
+a grasp that starts a few millimetres deep is pushed out harder than in pybullet, convex-convex contacts give several points
 (``multiccd``, on by default in MuJoCo 4), its Newton solver ignores ``solver_iterations`` and
 ``friction_anchor`` (its friction is static within the constraint's softness).
 

@@ -145,7 +145,7 @@ class SimConfig:
     engines: tuple[str, ...] = ("pybullet",)
     success_rule: str = "pybullet"
     mujoco_impratio: float = 100.0
-    mujoco_condim: int = 4
+    mujoco_condim: int = 3
     reference: SimProfile = REFERENCE
     strict: SimProfile = STRICT
 
