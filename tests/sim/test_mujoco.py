@@ -7,6 +7,8 @@ import numpy as np
 import pytest
 
 from cedex.hands.model import HandModel
+from cedex.hands.registry import builtin_names
+from cedex.sim.hand_urdf import export_sim_urdfs
 from cedex.sim.mujoco_world import MujocoWorld
 from cedex.sim.parallel import simulate_grasps
 from cedex.sim.protocol import SimConfig
@@ -132,3 +134,14 @@ def test_world_matches_forward_kinematics(pinch_cases):
                 np.testing.assert_allclose(w.data.xpos[names[name]], links[li, :3, 3], atol=1e-6, err_msg=name)
                 checked += 1
     assert checked >= model.dof
+
+
+@pytest.mark.skipif("barrett" not in builtin_names(), reason="no built-in barrett hand")
+def test_coupled_joints_are_driven_not_constrained(cube_record, tmp_path):
+    """Barrett's <mimic> joints: no equality constraints, one drive per URDF joint, as in pybullet."""
+    model = HandModel.load("barrett")
+    cfg = SimConfig()
+    asset = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp_path, model.name), cfg)
+    with MujocoWorld(asset, cube_record, cfg) as w:
+        assert w.model.neq == 0
+        assert w.model.nu == len(asset.model_joint_names) > asset.dof

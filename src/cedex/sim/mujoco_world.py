@@ -25,7 +25,9 @@ a grasp that starts a few millimetres deep is pushed out harder than in pybullet
 (``multiccd``, on by default in MuJoCo 4), its Newton solver ignores ``solver_iterations`` and
 ``friction_anchor`` (its friction is static within the constraint's softness).
 
-Hand bodies collide with the object only (contype/conaffinity). A grasp moves
+Hand bodies collide with the object only (contype/conaffinity). MuJoCo turns a URDF
+``<mimic>`` into an equality constraint; those are removed and every follower joint gets
+its own drive toward its coupled target instead, as pybullet (which ignores mimic) does. A grasp moves
 the hand's root bodies to the wrist pose in the model and resets the data:
 MuJoCo keeps no contact history, so a grasp's result does not depend on the
 grasps run before.
@@ -82,6 +84,8 @@ def build_spec(hand: HandAsset, record, config: SimConfig):
         frame.attach_body(sub.worldbody.first_body(), f"h{k}/", "")
     for g in spec.geoms:
         g.contype, g.conaffinity, g.condim = _HAND_TYPE, 0, config.mujoco_condim
+    for eq in list(spec.equalities):  # URDF <mimic>: followers get their own drives, as in pybullet
+        spec.delete(eq)
     joints = {j.name.split("/", 1)[1]: j for j in spec.joints}
     missing = [n for n in hand.model_joint_names if n not in joints]
     if missing:
