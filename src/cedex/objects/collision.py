@@ -16,7 +16,7 @@ from typing import Sequence
 import numpy as np
 import trimesh
 
-from ..pointsets import capped_convex_hull
+from ..pointsets import fitted_convex_hull
 
 log = logging.getLogger(__name__)
 
@@ -29,13 +29,16 @@ class CollisionSettings:
     mcts_nodes: int = 8
     mcts_max_depth: int = 2
     resolution: int = 400
-    max_ch_vertex: int = 64
+    max_ch_vertex: int = 64  # CoACD's cap; hulls made here keep at least this many vertices
+    surface_tolerance: float = 3e-4  # m: hulls made here keep as many more vertices as it takes to stay this close
     max_input_faces: int = 1000  # the substitute is simplified to about this many faces first
     convex_tolerance: float = 0.01  # volume within 1 % of its hull -> the hull alone
     timeout: float = 10.0  # s; CoACD runs in a child process, past this the voxel decomposition stands in
     # auto: CoACD for closed sources, the voxel decomposition for grid_shell substitutes
     # (thin walls: CoACD needs 5-90 s there and would mostly hit the timeout)
-    method: str = "auto"  # auto | coacd | voxel | hull
+    # split: planes cut the solid until every hull is within surface_tolerance (objects.plane_split; many parts)
+    method: str = "auto"  # auto | coacd | voxel | split | hull
+    split_max_parts: int = 256
     voxel_max_parts: int = 32
     voxel_concavity: float = 0.1  # split a part while hull volume exceeds its solid volume by this fraction
 
@@ -46,7 +49,7 @@ class ConvexParts:
     faces: np.ndarray  # (F,3) GLOBAL indices into vertices
     part_vertex_offsets: np.ndarray  # (P+1,)
     part_face_offsets: np.ndarray  # (P+1,)
-    method: str  # coacd | voxel | convex_hull | single_hull
+    method: str  # coacd | voxel | split | convex_hull | single_hull
 
     @property
     def n_parts(self) -> int:
@@ -112,11 +115,16 @@ def convex_decomposition(
     method = settings.method
     if method == "auto":
         method = "voxel" if thin else "coacd"
-    hull = capped_convex_hull(mesh.vertices, settings.max_ch_vertex)
+    hull = fitted_convex_hull(mesh.vertices, settings.surface_tolerance, settings.max_ch_vertex)
     if method == "hull":
         return ConvexParts.from_meshes([hull], "convex_hull")
     if mesh.volume >= (1 - settings.convex_tolerance) * _hull(mesh).volume:
         return ConvexParts.from_meshes([hull], "single_hull")
+    if method == "split":
+        from .plane_split import plane_split_decomposition
+
+        return ConvexParts.from_meshes(
+            plane_split_decomposition(mesh, settings.surface_tolerance, settings.split_max_parts), "split")
     if method == "coacd":
         try:
             parts = _run_coacd(mesh, settings, seed)
@@ -124,10 +132,10 @@ def convex_decomposition(
         except Exception as e:
             log.warning("CoACD gave no decomposition (%s); using the voxel decomposition", e)
     elif method != "voxel":
-        raise ValueError(f"collision method: expected auto, coacd, voxel or hull, got {settings.method!r}")
+        raise ValueError(f"collision method: expected auto, coacd, voxel, split or hull, got {settings.method!r}")
     try:
         parts = voxel_decomposition(mesh, sdf, settings.voxel_max_parts, settings.voxel_concavity)
-        parts = [capped_convex_hull(p.vertices, settings.max_ch_vertex) for p in parts]
+        parts = [fitted_convex_hull(p.vertices, settings.surface_tolerance, settings.max_ch_vertex) for p in parts]
         return ConvexParts.from_meshes(parts, "voxel")
     except Exception as e:  # pragma: no cover - qhull on degenerate input
         log.warning("voxel decomposition failed (%s); using the convex hull", e)
