@@ -10,6 +10,19 @@ from snakemake.utils import min_version
 
 min_version("9.0")
 
+from pathlib import Path
+
+from snakemake.exceptions import WorkflowError
+
+from cedex.errors import CedexError
+from cedex.settings import read_yaml
+
+if Path("config/config.yaml").is_file():  # Snakemake's own message names neither the file nor the line
+    try:
+        read_yaml("config/config.yaml")
+    except CedexError as e:
+        raise WorkflowError(f"Error in the config file: {e}") from None
+
 
 configfile: "config/config.yaml"
 

@@ -7,11 +7,15 @@ stage's own ``from_dict`` then rejects unknown keys and wrong values.
 
 from __future__ import annotations
 
+import re
 from typing import Iterable
 
 import yaml
 
 from .errors import InputError
+
+# YAML 1.1 reads 5e-4 (no dot) as a string; on the command line it is meant as a number
+_EXPONENT = re.compile(r"^[+-]?(\d+\.?\d*|\.\d+)[eE][+-]?\d+$")
 
 
 def apply_overrides(data: dict, items: Iterable[str], option: str = "--set") -> dict:
@@ -34,5 +38,5 @@ def apply_overrides(data: dict, items: Iterable[str], option: str = "--set") -> 
                 where = ".".join(parts[: depth + 1])
                 raise InputError(None, f"{option} {key}", f"'{where}' to be a section", f"the value {child!r}")
             node = child
-        node[parts[-1]] = parsed
+        node[parts[-1]] = float(parsed) if isinstance(parsed, str) and _EXPONENT.match(parsed) else parsed
     return data

@@ -26,14 +26,14 @@ def test_maps_copied_evenly_and_checked(tmp_path):
     M = 5
     with h5py.File(src, "w") as f:  # a human contact file: part as indices into part_names
         f["points"] = rec.points
-        f["contact"] = np.tile(np.linspace(0, 1, M, dtype=np.float32)[:, None], (1, N))
+        f["contact"] = np.tile(np.linspace(0.2, 1, M, dtype=np.float32)[:, None], (1, N))
         f["part"] = np.tile(np.arange(M)[:, None] % 2, (1, N))
         f.attrs["part_names"] = ["thumb_distal", "index_distal"]
     out = tmp_path / "contacts" / "cube_s.h5"
     info = copy_contacts(str(src), str(obj), str(out), k=3)
     assert info["source_maps"] == [0, 2, 4]
     maps = read_contacts(out, n_points=N)
-    assert maps.count == 3 and np.allclose(maps.contact[:, 0], [0.0, 0.5, 1.0])
+    assert maps.count == 3 and np.allclose(maps.contact[:, 0], [0.2, 0.6, 1.0])
     assert maps.part.shape == (3, N, 16) and np.allclose(maps.part.sum(-1), 1.0)
     with pytest.raises(InputError, match="at least paper.contact.k = 6 maps"):
         copy_contacts(str(src), str(obj), str(tmp_path / "x.h5"), k=6)

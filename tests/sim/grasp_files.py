@@ -7,12 +7,25 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from cedex.errors import CedexError
 from cedex.io.grasps import write_grasps
 
 
+def _part_names(hand: str) -> tuple[str, ...]:
+    from cedex.hands.model import HandModel
+
+    try:
+        return tuple(HandModel.load(hand).part_names)
+    except CedexError:
+        return ("palm",)
+
+
 def write_constructed_grasps(path: str | Path, hand: str, joint_names, wrist_pos, wrist_quat_wxyz, q,
-                             object_id: str, part_names=("palm",), n_points: int = 8) -> Path:
-    """A grasps file per the contract for grasps (G) given directly; energies are zero."""
+                             object_id: str, part_names=None, n_points: int = 8) -> Path:
+    """A grasps file per the contract for grasps (G) given directly; energies are zero. The aligned
+    maps have one column per part of ``hand`` (the built-in hand's parts; one "palm" for others)."""
+    if part_names is None:
+        part_names = _part_names(hand)
     wp = np.asarray(wrist_pos, dtype=np.float64).reshape(-1, 3)
     G = len(wp)
     quat = np.asarray(wrist_quat_wxyz, dtype=np.float64).reshape(G, 4)

@@ -6,12 +6,21 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-validate(config, schema="../schemas/config.schema.yaml")
+from cedex.errors import CedexError
+from cedex.settings import check_run_config
+
+try:  # first our own check: it names the config file that sets the faulty key
+    check_run_config(
+        config,
+        [*reversed(workflow.overwrite_configfiles), *(f for f in workflow.configfiles if f not in workflow.overwrite_configfiles)],
+    )
+except CedexError as e:
+    raise WorkflowError(f"Error validating config file: {e}") from None
+validate(config, schema="../schemas/config.schema.yaml")  # fills in the schema's defaults
 
 os.environ.setdefault("XDG_CACHE_HOME", str(Path(".cache").resolve()))
 os.environ.setdefault("HF_HOME", str(Path(".cache/huggingface").resolve()))
 
-from cedex.errors import CedexError
 from cedex.objects.object_list import read_object_list
 
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"

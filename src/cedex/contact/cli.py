@@ -56,15 +56,10 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..overrides import apply_overrides
+    from ..settings import stage_settings
     from .config import ContactConfig
 
-    data: dict = {}
-    if args.config:
-        cfg = ContactConfig.from_yaml(args.config)
-        data = cfg.to_dict()
-    apply_overrides(data, args.set)
-    return ContactConfig.from_dict(data, args.config)
+    return ContactConfig.from_dict(stage_settings("contact", args.config, args.set), args.config)
 
 
 def _threads(n):

@@ -172,16 +172,9 @@ class ContactConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "ContactConfig":
-        path = Path(path)
-        if not path.is_file():
-            raise InputError(path, None, "an existing YAML config file", "no such file")
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as e:
-            raise InputError(path, None, "valid YAML", str(e).splitlines()[0]) from None
-        if not isinstance(data, dict):
-            raise InputError(path, None, "a mapping", type(data).__name__)
-        return cls.from_dict(data.get("contact", data) or {}, path)
+        from ..settings import section_of
+
+        return cls.from_dict(section_of(path, "contact"), path)
 
     def to_dict(self) -> dict:
         return _plain(asdict(self))

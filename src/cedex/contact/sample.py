@@ -17,6 +17,7 @@ import torch
 from ..errors import InputError
 from ..io.contacts import ContactMaps, write_contacts
 from ..io.h5 import read_attr
+from ..io.h5read import open_h5
 from ..seeding import torch_generator
 from .checkpoint import LoadedCheckpoint, load_checkpoint
 from .evaluate import sample_object
@@ -25,13 +26,7 @@ from .evaluate import sample_object
 def read_object_points(path: str | Path) -> tuple[str, np.ndarray, np.ndarray]:
     """(object_id, points (N, 3), normals (N, 3)) of an object file (``results/objects/{object}.h5``)."""
     path = Path(path)
-    if not path.is_file():
-        raise InputError(path, None, "an existing object file (results/objects/{object}.h5)", "no such file")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise InputError(path, None, "a readable HDF5 object file", str(e)) from None
-    with f:
+    with open_h5(path, "object") as f:
         if "points" not in f or not isinstance(f["points"], h5py.Dataset):
             raise InputError(path, "points", "a dataset of shape (N, 3): surface points", "missing")
         points = np.asarray(f["points"])

@@ -30,6 +30,7 @@ from ..hands.parts import HUMAN_PARTS
 from ..io import schema as S
 from ..io.atomic import atomic_dir
 from ..io.h5 import read_attr
+from ..io.h5read import open_h5
 from .columns import CONTACTS, GRASPS, OBJECTS, Column, columns_for, features_for
 from .filtered import filtered_header, read_filtered
 from .layout import SPLITS, shard_count, shard_relpath
@@ -248,7 +249,7 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
         gattrs: dict = {}
         gpath = inputs.results.grasps_file(hand, o.object_id)
         if gpath.exists():
-            with h5py.File(gpath, "r") as f:
+            with open_h5(gpath, "grasps") as f:
                 gattrs = {k: _json_attr(read_attr(f, k)) for k in f.attrs if k not in ("joint_names", "object_id")}
         if "config" in gattrs:
             prov_opt.add(gattrs["config"])
@@ -256,7 +257,7 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
             seeds.add(gattrs["seed"])
         if "cedex_version" in gattrs:
             versions.add(gattrs["cedex_version"])
-        with h5py.File(inputs.results.filtered_file(hand, o.object_id), "r") as f:
+        with open_h5(inputs.results.filtered_file(hand, o.object_id), "filtered") as f:
             fattrs = {k: _json_attr(read_attr(f, k)) for k in f.attrs
                       if k != "joint_names" and "object" not in k and k not in ("hand", "filter_hand")}
         # the filter stage's own attributes: what it did not copy unchanged from the grasps file
@@ -302,7 +303,7 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
 def _object_fields(path: Path) -> dict:
     """The ``objects`` row of one object file (validated against the object contract)."""
     S.validate_object_file(path)
-    with h5py.File(path, "r") as f:
+    with open_h5(path, "object") as f:
         return {
             "object_id": read_attr(f, S.OBJECT_ID),
             "source_path": read_attr(f, S.SOURCE_PATH),
@@ -321,7 +322,7 @@ def _object_fields(path: Path) -> dict:
 
 def _n_points(inputs: BuildInputs) -> int:
     path = inputs.results.object_file(inputs.objects[0].object_id)
-    with h5py.File(path, "r") as f:
+    with open_h5(path, "object") as f:
         if S.POINTS not in f:
             raise InputError(path, S.POINTS, "a dataset (N,3)", "missing")
         return int(f[S.POINTS].shape[0])
@@ -337,7 +338,7 @@ def export_objects(inputs: BuildInputs, root: Path, base_meta: dict, progress: b
     # objects are few enough per shard to collect provenance while streaming; do a cheap attribute pass first
     for o in inputs.objects:
         path = inputs.results.object_file(o.object_id)
-        with h5py.File(path, "r") as f:
+        with open_h5(path, "object") as f:
             if S.POINTS in f and f[S.POINTS].shape[0] != N:
                 raise InputError(path, S.POINTS, f"N = {N} points (as in the other object files)", f[S.POINTS].shape[0])
             densities.add(float(read_attr(f, S.DENSITY)) if S.DENSITY in f.attrs else None)
@@ -376,7 +377,7 @@ def _aligned(inputs: BuildInputs, hand: str, object_id: str) -> tuple[np.ndarray
     for path in (inputs.results.filtered_file(hand, object_id), inputs.results.grasps_file(hand, object_id)):
         if not path.exists():
             continue
-        with h5py.File(path, "r") as f:
+        with open_h5(path, "grasps or filtered") as f:
             if "aligned" in f and "contact" in f["aligned"] and "part" in f["aligned"]:
                 names = read_attr(f["aligned"], "part_names") if "part_names" in f["aligned"].attrs else None
                 if names is None:
@@ -397,7 +398,7 @@ def export_contacts(inputs: BuildInputs, root: Path, base_meta: dict, progress: 
     Ks: dict[str, int] = {}
     for o in inputs.objects:
         path = inputs.results.contact_file(o.object_id)
-        with h5py.File(path, "r") as f:
+        with open_h5(path, "contact") as f:
             if "contact" not in f:
                 raise InputError(path, "contact", "a dataset (K,N)", "missing")
             Ks[o.object_id] = int(f["contact"].shape[0])

@@ -21,6 +21,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.h5 import read_attr
+from ..io.h5read import open_h5
 
 OPTIONAL_GROUPS = ("aligned", "history", "init", "strict", "trajectory")
 DEFAULT_DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -83,7 +84,7 @@ def filtered_header(path: str | Path) -> dict:
     path = Path(path)
     if not path.exists():
         raise InputError(path, None, "an existing filtered grasps file", "no such file")
-    with h5py.File(path, "r") as f:
+    with open_h5(path, "filtered") as f:
         for name in ("success", "displacement_m"):
             if name not in f:
                 raise InputError(path, name, "a dataset (the filtered file contract)", "missing")
@@ -111,7 +112,7 @@ def read_filtered(path: str | Path, groups: bool = True) -> FilteredGrasps:
     g = ff.grasps
     grp: dict = {}
     if groups:
-        with h5py.File(path, "r") as f:
+        with open_h5(path, "filtered") as f:
             grp = {n: _group(f[n]) for n in OPTIONAL_GROUPS if n in f and isinstance(f[n], h5py.Group)}
     f32, i64 = np.float32, np.int64
     return FilteredGrasps(

@@ -17,7 +17,7 @@ import numpy as np
 
 from ..errors import SpecError
 from ..rotations import make_transform_np, quat_wxyz_to_matrix_np
-from .tree import Geometry, Joint, KinematicTree, Link, Mimic
+from .tree import Geometry, Joint, KinematicTree, Link, Mimic, check_limits
 
 # mjtJoint, mjtGeom and mjtEq values (stable across MuJoCo 2.x-4.x)
 _FREE, _BALL, _SLIDE, _HINGE = 0, 1, 2, 3
@@ -89,6 +89,8 @@ def parse_mjcf(path: str | Path) -> KinematicTree:
             limited = bool(m.jnt_limited[jid]) if hasattr(m, "jnt_limited") else True
             lo, hi = (float(m.jnt_range[jid][0]), float(m.jnt_range[jid][1]))
             kind = "revolute" if jt == _HINGE else "prismatic"
+            if (lo, hi) != (0.0, 0.0):  # a range given (MuJoCo leaves an inverted one unlimited)
+                check_limits(file, f"joint '{jname}' range", lo, hi, moved=False)
             if not limited:
                 if jt == _HINGE:
                     kind, lo, hi = "continuous", -math.pi, math.pi

@@ -21,6 +21,7 @@ from ..seeding import numpy_rng
 from ..tensor_args import CPU, TensorArgs
 from .geometry import geometry_area, geometry_keypoints, sample_surface
 from .shapes import ShapeSet
+from .tree import check_limits
 from .spec import HandSpec
 from .tree import Joint, KinematicTree, Link, tree_to_urdf
 
@@ -110,6 +111,9 @@ class HandModel:
         for n, (lo, hi) in spec.joint_limits.items():
             if n in col:
                 lower[col[n]], upper[col[n]] = lo, hi
+        for n in self.joint_names:
+            source = spec.file if n in spec.joint_limits else tree.source
+            check_limits(source, f"joint '{n}' limit", lower[col[n]], upper[col[n]])
         self.limits_np = (lower.copy(), upper.copy())  # float64 (D,), (D,)
         self.lower = ta.tensor(lower)
         self.upper = ta.tensor(upper)

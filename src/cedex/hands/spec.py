@@ -18,11 +18,13 @@ from typing import Any
 import numpy as np
 import yaml
 
-from ..errors import SpecError
+from ..errors import InputError, SpecError
 from ..resources import schemas_dir
+from ..schema_errors import json_path, schema_error
+from ..settings import read_yaml
 from ..rotations import origin_to_transform_np
 from .parts import HUMAN_PARTS
-from .tree import Geometry, Joint, KinematicTree, Link, Mimic
+from .tree import Geometry, Joint, KinematicTree, Link, Mimic, check_limits
 
 
 @functools.lru_cache(maxsize=None)
@@ -31,38 +33,14 @@ def _schema() -> dict:
         return yaml.safe_load(f)
 
 
-def _json_path(path) -> str:
-    out = ""
-    for p in path:
-        out += f"[{p}]" if isinstance(p, int) else (f".{p}" if out else str(p))
-    return out or "(top level)"
-
-
 def _schema_error(file: Path, err) -> SpecError:
-    """Turn a jsonschema error into a message that names the field and what was expected."""
-    where = _json_path(err.absolute_path)
-    v = err.validator
-    if v == "required":
-        missing = err.message.split("'")[1] if "'" in err.message else err.message
-        return SpecError(file, where, f"a '{missing}' entry", "none")
-    if v == "additionalProperties":
-        props = sorted(err.schema.get("properties", {}))
-        extra = sorted(set(err.instance) - set(props)) if isinstance(err.instance, dict) else []
-        field_name = f"{where}.{extra[0]}" if extra and where != "(top level)" else (extra[0] if extra else where)
-        if props:
-            return SpecError(file, field_name, f"one of the keys {', '.join(props)}", "an unknown key")
-        return SpecError(file, field_name, "no other keys", "an unknown key")
-    if v == "type":
-        return SpecError(file, where, f"a value of type {err.validator_value}", err.instance)
-    if v == "enum":
-        return SpecError(file, where, f"one of {err.validator_value}", err.instance)
-    if v == "oneOf" and where.endswith("model"):
+    """A jsonschema error as a SpecError; the spec's own wording for its model and shapes."""
+    where = json_path(err.absolute_path)
+    if err.validator == "oneOf" and where.endswith("model"):
         return SpecError(file, where, "exactly one of urdf, mjcf, builtin", sorted(err.instance))
-    if v == "oneOf":
+    if err.validator == "oneOf":
         return SpecError(file, where, "exactly one shape (box, sphere, capsule or cylinder)", err.instance)
-    if v in ("minItems", "maxItems"):
-        return SpecError(file, where, f"{v} {err.validator_value}", err.instance)
-    return SpecError(file, where, err.message, None)
+    return schema_error(file, err, SpecError)
 
 
 @dataclass(frozen=True)
@@ -124,9 +102,9 @@ class HandSpec:
         if not file.exists():
             raise SpecError(file, None, "an existing hand spec file", "no such file")
         try:
-            data = yaml.safe_load(file.read_text())
-        except yaml.YAMLError as e:
-            raise SpecError(file, None, "valid YAML", str(e).splitlines()[0]) from None
+            data = read_yaml(file)
+        except InputError as e:
+            raise SpecError(e.file, e.field, e.expected, e.got) from None
         return cls.from_dict(data, file)
 
     @classmethod
@@ -330,8 +308,7 @@ def builtin_tree(name: str, desc: dict, file: Path) -> KinematicTree:
         if kind in ("revolute", "prismatic") and "limit" not in j:
             raise SpecError(file, f"model.builtin.joints[{i}].limit", "[lower, upper] for a revolute or prismatic joint", None)
         lo, hi = j.get("limit", (-math.pi, math.pi))
-        if lo > hi:
-            raise SpecError(file, f"model.builtin.joints[{i}].limit", "lower <= upper", j["limit"])
+        check_limits(file, f"model.builtin.joints[{i}].limit", float(lo), float(hi), moved=False)
         joints.append(
             Joint(
                 j["name"], kind, j["parent"], j["child"],

@@ -76,6 +76,14 @@ class Joint:
         return self.kind != "fixed"
 
 
+def check_limits(file: str | Path | None, field_name: str, lower: float, upper: float, moved: bool = True) -> None:
+    """Joint limits are finite and ordered; a joint the spec moves needs lower < upper (a range to move in)."""
+    if not (math.isfinite(lower) and math.isfinite(upper)) or lower > upper or (moved and not upper - lower > 1e-9):
+        want = "finite limits with lower < upper (lock a joint that does not move under locked_joints)" if moved \
+            else "finite limits with lower <= upper"
+        raise SpecError(file, field_name, want, [float(lower), float(upper)])
+
+
 def joint_motion(joint: Joint, value: float) -> np.ndarray:
     """The (4, 4) motion of ``joint`` at ``value`` (rotation or translation along its axis)."""
     t = np.eye(4)

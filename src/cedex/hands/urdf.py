@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import math
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -10,7 +11,9 @@ import numpy as np
 
 from ..errors import SpecError
 from ..rotations import origin_to_transform_np
-from .tree import Geometry, Joint, KinematicTree, Link, Mimic
+from .tree import Geometry, Joint, KinematicTree, Link, Mimic, check_limits
+
+log = logging.getLogger(__name__)
 
 
 def _floats(text: str | None, n: int, default: tuple[float, ...], where: str, file: Path) -> tuple[float, ...]:
@@ -125,14 +128,20 @@ def parse_urdf(path: str | Path, package_dirs: dict[str, Path] | None = None) ->
         lower, upper = 0.0, 0.0
         effort, velocity = 10.0, 5.0
         if lim is not None:
-            lower = float(lim.get("lower", 0.0))
-            upper = float(lim.get("upper", 0.0))
-            effort = float(lim.get("effort", 10.0)) or 10.0
-            velocity = float(lim.get("velocity", 5.0)) or 5.0
+            try:
+                lower = float(lim.get("lower", 0.0))
+                upper = float(lim.get("upper", 0.0))
+                effort = float(lim.get("effort", 10.0)) or 10.0
+                velocity = float(lim.get("velocity", 5.0)) or 5.0
+            except ValueError:
+                raise SpecError(file, f"joint '{name}' limit", "numeric lower, upper, effort and velocity",
+                                ET.tostring(lim, "unicode").strip()) from None
         if kind == "continuous":
             lower, upper = -math.pi, math.pi
         elif kind in ("revolute", "prismatic") and lim is None:
             raise SpecError(file, f"joint '{name}' limit", "a <limit lower upper> element", None)
+        if kind != "fixed":
+            check_limits(file, f"joint '{name}' limit", lower, upper, moved=False)
         mim = el.find("mimic")
         mimic = None
         if mim is not None:
@@ -154,6 +163,11 @@ def check_mesh_files(tree: KinematicTree) -> None:
                 raise SpecError(
                     tree.source, f"link '{link.name}' collision[{i}] mesh", "an existing mesh file", g.mesh_file
                 )
-        link.visual = [
-            g for g in link.visual if g.kind != "mesh" or g.mesh_file is None or Path(g.mesh_file).exists()
-        ]
+        kept = []
+        for i, g in enumerate(link.visual):
+            if g.kind == "mesh" and g.mesh_file is not None and not Path(g.mesh_file).exists():
+                log.warning("%s: link '%s' visual[%d] mesh %s is missing: the link is drawn from its collision "
+                            "shapes", tree.source, link.name, i, g.mesh_file)
+                continue
+            kept.append(g)
+        link.visual = kept

@@ -32,15 +32,10 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..overrides import apply_overrides
+    from ..settings import stage_settings
     from .synthesize import SynthesisConfig
 
-    data: dict = {}
-    if args.config:
-        with open(args.config) as f:
-            loaded = yaml.safe_load(f) or {}
-        data = dict(loaded.get("human", loaded))
-    apply_overrides(data, args.set)
+    data = stage_settings("human", args.config, args.set, ignore=("seed", "workers"))  # set by the run
     if args.seed is not None:
         data["seed"] = args.seed
     if args.workers is not None:

@@ -25,8 +25,9 @@ import h5py
 import numpy as np
 
 from ..errors import InputError
-from .grasps import GraspFile, read_grasps
+from .grasps import GraspFile, GraspKeys, read_grasps
 from .h5 import create_group, open_for_write, read_attr, write_attrs, write_dataset
+from .h5read import check_finite, open_h5, read_array
 
 FILTERED_DATASETS = ("success", "success_strict", "displacement_m", "q_after_close", "penetration_m", "failure_reason")
 
@@ -89,7 +90,7 @@ def write_filtered(path: str | Path, grasps_path: str | Path, *, success: np.nda
         if a.shape[:1] != (G,):
             raise ValueError(f"{name}: expected {G} rows, got shape {a.shape}")
     extras = {k: np.asarray(v) for k, v in (extras or {}).items()}
-    with h5py.File(grasps_path, "r") as src, open_for_write(path) as f:
+    with open_h5(grasps_path, "grasps") as src, open_for_write(path) as f:
         _copy(src, f, skip=set(arrays) | set(extras))
         for name, a in arrays.items():
             write_dataset(f, name, a)
@@ -102,22 +103,22 @@ def write_filtered(path: str | Path, grasps_path: str | Path, *, success: np.nda
     return Path(path)
 
 
-def read_filtered(path: str | Path) -> FilteredFile:
-    """Read a filtered file, checking the contract's datasets and their shapes."""
+def read_filtered(path: str | Path, keys: GraspKeys | None = None) -> FilteredFile:
+    """Read a filtered file, checking the contract's datasets, shapes and values, and ``keys`` (the hand
+    and object it must belong to). Displacements after a failed phase are NaN; every other value is finite."""
     path = Path(path)
-    grasps = read_grasps(path)  # the grasps part (checks its own datasets and shapes)
+    grasps = read_grasps(path, keys)  # the grasps part (checks its own datasets, shapes and keys)
     G, D = grasps.count, len(grasps.joint_names)
-    with h5py.File(path, "r") as f:
-        for name in FILTERED_DATASETS:
-            if name not in f or not isinstance(f[name], h5py.Dataset):
-                raise InputError(path, name, "a dataset", "missing")
-        arr = {n: np.asarray(f[n]) for n in FILTERED_DATASETS}
+    with open_h5(path, "filtered") as f:
+        kinds = {"success": "b", "success_strict": "b", "failure_reason": "S"}
+        arr = {n: read_array(path, f, n, kinds.get(n, "f")) for n in FILTERED_DATASETS}
         K = arr["displacement_m"].shape[1] if arr["displacement_m"].ndim == 2 else -1
         want = {"success": (G,), "success_strict": (G,), "displacement_m": (G, K), "q_after_close": (G, D),
                 "penetration_m": (G,), "failure_reason": (G,)}
         for n, shape in want.items():
             if arr[n].shape != shape or K < 1:
                 raise InputError(path, n, f"shape {shape} (G={G} grasps, D={D} joints)", arr[n].shape)
+        check_finite(path, "penetration_m", arr["penetration_m"], "grasp")  # q_after_close is NaN where not run
         attrs = {k: read_attr(f, k) for k in f.attrs}
         extras = {}
         for name in ("close_displacement_m", "contacts_after_close", "touched"):

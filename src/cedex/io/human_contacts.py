@@ -45,6 +45,7 @@ import numpy as np
 from ..errors import InputError
 from ..hands.parts import HUMAN_PARTS
 from .h5 import open_for_write, read_attr, write_attrs, write_dataset
+from .h5read import check_range, open_h5
 
 FORMAT = "cedex.human_contacts"
 FORMAT_VERSION = 1
@@ -131,11 +132,14 @@ def _check(path, hc_points, normals, contact, part, names, n_points=None, normal
         raise InputError(path, NORMALS, "unit vectors (|n| = 1 within 0.01)",
                          f"lengths in [{lengths.min():.3g}, {lengths.max():.3g}]")
     c = np.asarray(contact)
-    if c.ndim != 2 or c.shape[1] != N or c.shape[0] < 1:
-        raise InputError(path, CONTACT, f"shape (M, N) with N = {N} (as points) and M >= 1", c.shape)
-    if c.dtype.kind not in "fiu" or not np.all(np.isfinite(c)) or c.min() < -1e-6 or c.max() > 1 + 1e-6:
-        raise InputError(path, CONTACT, "finite values in [0, 1]",
-                         f"{c.dtype}, range [{np.nanmin(c):.3g}, {np.nanmax(c):.3g}]" if c.dtype.kind in "fiu" else str(c.dtype))
+    if c.ndim != 2 or c.shape[1] != N:
+        raise InputError(path, CONTACT, f"shape (M, N) with N = {N} (as points)", c.shape)
+    if c.dtype.kind not in "fiu":
+        raise InputError(path, CONTACT, "numbers in [0, 1]", str(c.dtype))
+    check_range(path, CONTACT, c, 0.0, 1.0)
+    empty = np.flatnonzero(c.max(axis=1) <= 0) if c.size else np.zeros(0, int)
+    if empty.size:
+        raise InputError(path, f"{CONTACT}[{empty[0]}]", "a map with contact somewhere (max > 0)", "all zeros")
     p = np.asarray(part)
     if p.shape != c.shape:
         raise InputError(path, PART, f"shape (M, N) = {c.shape} (as contact) of part indices", p.shape)
@@ -189,13 +193,7 @@ def read_human_contacts(path: str | Path, n_points: int | None = None) -> HumanC
     ``part`` comes back as indices into :data:`HUMAN_PARTS` (whatever order the file used).
     """
     path = Path(path)
-    if not path.is_file():
-        raise InputError(path, None, "an existing human contact file", "no such file")
-    try:
-        f = h5py.File(path, "r")
-    except OSError as e:
-        raise InputError(path, None, "a readable HDF5 file", str(e)) from None
-    with f:
+    with open_h5(path, "human contact") as f:
         fmt = read_attr(f, A_FORMAT) if A_FORMAT in f.attrs else None
         if fmt != FORMAT:
             hint = " (this looks like a sampled contact file, results/contacts/)" if fmt is None and CONTACT in f and PART in f and f[PART].ndim == 3 else ""

@@ -52,15 +52,11 @@ class FileSchema:
 
     def validate(self, path: str | Path) -> dict[str, int]:
         """Raise :class:`InputError` naming the file and field on the first problem; return bound symbols."""
+        from .h5read import check_finite, open_h5, read_array
+
         path = Path(path)
-        if not path.exists():
-            raise InputError(path, None, f"an existing {self.name} file", "no such file")
-        try:
-            f = h5py.File(path, "r")
-        except OSError as e:
-            raise InputError(path, None, "a readable HDF5 file", str(e)) from None
         symbols: dict[str, int] = {}
-        with f:
+        with open_h5(path, self.name) as f:
             for g in self.groups:
                 if g not in f or not isinstance(f[g], h5py.Group):
                     raise InputError(path, g, "a group", "missing")
@@ -72,6 +68,8 @@ class FileSchema:
                 ds = f[d.name]
                 _check_shape(path, d.name, ds.shape, d.shape, symbols)
                 _check_kind(path, d.name, ds.dtype, d.kind)
+                if d.kind == "f":
+                    check_finite(path, d.name, read_array(path, f, d.name))
                 for a in d.attrs:
                     _check_attr(path, ds, a, f"{d.name}@{a.name}", symbols)
             for check in self.extra_checks:
@@ -185,6 +183,13 @@ def _check_collision(f: h5py.File, symbols: dict, path: Path) -> None:
         raise InputError(path, "collision@method", "an attribute", "missing")
 
 
+def _check_physical(f: h5py.File, symbols: dict, path: Path) -> None:
+    for name in (VOLUME, MASS, DENSITY):
+        v = float(np.asarray(f.attrs[name]))
+        if not v > 0:
+            raise InputError(path, name, "a positive value", v)
+
+
 def _check_sdf(f: h5py.File, symbols: dict, path: Path) -> None:
     sp = float(np.asarray(f[SDF_VALUES].attrs[SDF_SPACING]))
     if not sp > 0:
@@ -232,7 +237,7 @@ OBJECT_SCHEMA = FileSchema(
         AttrSpec(SHELL_THICKNESS),
         AttrSpec(SCHEMA_VERSION, kind="iu"),
     ),
-    extra_checks=(_check_sdf, _check_collision),
+    extra_checks=(_check_sdf, _check_collision, _check_physical),
 )
 
 SCHEMAS: dict[str, FileSchema] = {"object": OBJECT_SCHEMA}

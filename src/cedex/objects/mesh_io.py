@@ -73,7 +73,7 @@ def read_raw(source: str | Path, base_dir: str | Path | None = None) -> trimesh.
     if not path.is_file():
         raise MeshError(source, None, "an existing mesh file", "no such file")
     if path.suffix.lower() not in MESH_SUFFIXES:
-        raise MeshError(source, None, f"a mesh file ({', '.join(MESH_SUFFIXES)})", path.suffix or "no suffix")
+        raise MeshError(source, "format", f"a mesh file ({', '.join(MESH_SUFFIXES)})", path.suffix or "no suffix")
     try:
         loaded = trimesh.load(str(path), process=False, skip_materials=True)
     except Exception as e:  # trimesh raises many kinds on a corrupt file
@@ -90,10 +90,10 @@ def _as_single_mesh(loaded, source) -> trimesh.Trimesh:
             if isinstance(g, trimesh.Trimesh) and len(g.faces):
                 geoms.append(g.copy().apply_transform(transform))
         if not geoms:
-            raise MeshError(source, None, "a mesh with vertices and faces", "a scene without triangle meshes")
+            raise MeshError(source, "faces", "a mesh with vertices and faces", "a scene without triangle meshes")
         loaded = trimesh.util.concatenate(geoms)
     if not isinstance(loaded, trimesh.Trimesh):
-        raise MeshError(source, None, "a triangle mesh", type(loaded).__name__)
+        raise MeshError(source, "faces", "a triangle mesh", type(loaded).__name__)
     return trimesh.Trimesh(
         vertices=np.asarray(loaded.vertices, dtype=np.float64),
         faces=np.asarray(loaded.faces, dtype=np.int64),
@@ -105,7 +105,7 @@ def validate_raw(mesh: trimesh.Trimesh, source) -> None:
     """Empty or non-finite meshes are rejected before anything else touches them."""
     nv, nf = len(mesh.vertices), len(mesh.faces)
     if nv == 0 or nf == 0:
-        raise MeshError(source, None, "a mesh with vertices and faces", f"{nv} vertices and {nf} faces (empty mesh)")
+        raise MeshError(source, "faces", "a mesh with vertices and faces", f"{nv} vertices and {nf} faces (empty mesh)")
     bad = ~np.isfinite(mesh.vertices)
     if bad.any():
         raise MeshError(source, "vertices", "finite coordinates", f"{int(bad.any(axis=1).sum())} vertices with NaN or inf")

@@ -32,20 +32,32 @@ class ObjectEntry:
     extra: dict = field(default_factory=dict)
 
 
+class ObjectListErrors(InputError):
+    """Every problem of an object list at once (one line each); fields are those of the first."""
+
+    def __init__(self, errors: list[InputError]):
+        first = errors[0]
+        super().__init__(first.file, first.field, first.expected, first.got)
+        self.errors = errors
+        self.args = ("\n".join(str(e) for e in errors),)
+
+
 def read_object_list(path: str | Path, check_files: bool = True) -> list[ObjectEntry]:
-    """Parse and validate the list; raises :class:`InputError` on the first problem."""
-    entries, errors = _parse(Path(path), check_files, stop_at_first=True)
-    if errors:
+    """Parse and validate the list; raises an :class:`InputError` naming every bad row."""
+    entries, errors = _parse(Path(path), check_files)
+    if len(errors) == 1:
         raise errors[0]
+    if errors:
+        raise ObjectListErrors(errors)
     return entries
 
 
 def check_object_list(path: str | Path) -> list[InputError]:
     """Every problem of the list (empty when it is valid)."""
-    return _parse(Path(path), True, stop_at_first=False)[1]
+    return _parse(Path(path), True)[1]
 
 
-def _parse(path: Path, check_files: bool, stop_at_first: bool) -> tuple[list[ObjectEntry], list[InputError]]:
+def _parse(path: Path, check_files: bool) -> tuple[list[ObjectEntry], list[InputError]]:
     if not path.is_file():
         return [], [InputError(path, None, "an existing object list (TSV)", "no such file")]
     text = path.read_text(encoding="utf-8")
@@ -115,8 +127,8 @@ def _parse(path: Path, check_files: bool, stop_at_first: bool) -> tuple[list[Obj
         extra = {k: v for k, v in rec.items() if k not in REQUIRED_COLUMNS and k != "scale"}
         if row_errors:
             errors.extend(row_errors)
-            if stop_at_first:
-                return entries, errors
             continue
         entries.append(ObjectEntry(oid, p, resolved, unit, split, scale, lineno, extra))
+    if not entries and not errors:
+        errors.append(InputError(path, "rows", "at least one object row after the header", "none"))
     return entries, errors

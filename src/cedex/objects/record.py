@@ -10,6 +10,7 @@ import numpy as np
 
 from ..io import schema as S
 from ..io.h5 import create_group, open_for_write, read_attr, write_attrs, write_dataset
+from ..io.h5read import open_h5
 from ..tensor_args import CPU, TensorArgs
 from .collision import ConvexParts
 
@@ -115,7 +116,7 @@ class ObjectRecord:
         path = Path(path)
         if validate:
             S.validate_object_file(path)
-        with h5py.File(path, "r") as f:
+        with open_h5(path, "object") as f:
             a = lambda k: read_attr(f, k)  # noqa: E731
             sdf = f[S.SDF_VALUES]
             col = f["collision"]

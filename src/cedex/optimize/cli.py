@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import yaml
-
 
 def register(sub) -> None:
     p = sub.add_parser("optimize", help="optimise grasps of one hand on one object")
@@ -20,16 +18,10 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..overrides import apply_overrides
+    from ..settings import stage_settings
     from .config import OptimizeConfig
 
-    data = {}
-    if args.config:
-        with open(args.config) as f:
-            loaded = yaml.safe_load(f) or {}
-        data = dict(loaded.get("optimize", loaded))
-    apply_overrides(data, args.set)
-    return OptimizeConfig.from_dict(data, args.config)
+    return OptimizeConfig.from_dict(stage_settings("optimize", args.config, args.set), args.config)
 
 
 def _run(args) -> int:

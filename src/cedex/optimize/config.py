@@ -90,8 +90,9 @@ class OptimizeConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "OptimizeConfig":
-        data = yaml.safe_load(Path(path).read_text()) or {}
-        return cls.from_dict(data.get("optimize", data), path)
+        from ..settings import section_of
+
+        return cls.from_dict(section_of(path, "optimize"), path)
 
     def to_dict(self) -> dict:
         return asdict(self)

@@ -40,7 +40,7 @@ def run_optimize(hand: str, object_path: str | Path, contacts_path: str | Path, 
     ta = TensorArgs.from_config(config.device, config.dtype)
     model = HandModel.load(hand, ta)
     record = ObjectRecord.load(object_path)
-    maps = read_contacts(contacts_path, n_points=record.points.shape[0])
+    maps = read_contacts(contacts_path, n_points=record.points.shape[0], object_id=record.object_id)
     points = torch.as_tensor(record.points, dtype=torch.float64)
     aligned = aligned_maps(model, points, maps.contact, maps.part, config.alignment)
     t0 = time.perf_counter()

@@ -34,6 +34,7 @@ from pathlib import Path
 
 from ..errors import InputError
 from ..io.atomic import write_text_atomic
+from ..io.h5read import open_h5
 from .config import SETTINGS, PaperConfig
 
 log = logging.getLogger(__name__)
@@ -372,7 +373,7 @@ def copy_contacts(source: str, object_path: str, out: str, k: int) -> dict:
 
     rec = ObjectRecord.load(object_path)
     maps = read_contacts(source, n_points=rec.points.shape[0])
-    with h5py.File(source, "r") as f:
+    with open_h5(source, "contact") as f:
         pts = np.asarray(f["points"]) if "points" in f else None
     if pts is not None and (pts.shape != rec.points.shape or np.abs(pts - rec.points).max() > 1e-5):
         raise InputError(source, "points", f"the surface points of {object_path} (the maps must line up with them)",

@@ -22,17 +22,10 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..overrides import apply_overrides
+    from ..settings import stage_settings
     from .protocol import SimConfig
 
-    data = {}
-    if args.config:
-        cfg = SimConfig.from_yaml(args.config)  # validates the file on its own
-        data = cfg.to_dict()
-        for k in ("drive", "reference", "strict"):
-            data[k] = {kk: vv for kk, vv in data[k].items() if kk != "name"}
-    apply_overrides(data, args.set)
-    return SimConfig.from_dict(data, args.config)
+    return SimConfig.from_dict(stage_settings("sim", args.config, args.set), args.config)
 
 
 def _run(args) -> int:

@@ -210,16 +210,9 @@ class SimConfig:
     @classmethod
     def from_yaml(cls, path: str | Path) -> "SimConfig":
         """A YAML file holding a ``sim:`` mapping (or the mapping itself)."""
-        path = Path(path)
-        if not path.exists():
-            raise InputError(path, None, "an existing config file", "no such file")
-        try:
-            data = yaml.safe_load(path.read_text()) or {}
-        except yaml.YAMLError as e:
-            raise InputError(path, None, "valid YAML", str(e).splitlines()[0]) from None
-        if isinstance(data, dict) and "sim" in data:
-            data = data["sim"]
-        return cls.from_dict(data, path)
+        from ..settings import section_of
+
+        return cls.from_dict(section_of(path, "sim"), path)
 
     def to_dict(self) -> dict:
         d = asdict(self)

@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.filtered import write_filtered
-from ..io.grasps import GraspFile, read_grasps
+from ..io.grasps import GraspFile, GraspKeys, read_grasps
 from .hand_urdf import export_sim_urdfs
 from .parallel import ProfileResults, simulate_grasps
 from .penetration import initial_penetration, touched_points
@@ -45,27 +45,6 @@ class FilterResult:
     @property
     def success_strict(self) -> np.ndarray:
         return self.profiles["strict"].success
-
-
-def check_grasps(grasps: GraspFile, path, model, record) -> None:
-    """InputErrors naming the grasps file and field when it does not fit the hand or the object."""
-    if list(grasps.joint_names) != list(model.joint_names):
-        raise InputError(path, "joint_names", f"the joints of hand '{model.name}' in its order {list(model.joint_names)}",
-                         list(grasps.joint_names))
-    oid = grasps.attrs.get("object_id")
-    if oid is not None and record is not None and str(oid) != str(record.object_id):
-        raise InputError(path, "object_id", f"grasps of object '{record.object_id}' (the object file's id)", oid)
-    hand = grasps.attrs.get("hand")
-    if hand is not None and str(hand) != model.name:
-        log.warning("%s: grasps made for hand '%s', filtering with '%s' (same joints)", path, hand, model.name)
-    for name in ("wrist_pos", "wrist_quat_wxyz", "q"):
-        a = getattr(grasps, name)
-        bad = ~np.all(np.isfinite(a), axis=1) if a.size else np.zeros(0, dtype=bool)
-        if bad.any():
-            raise InputError(path, name, "finite values", f"non-finite values in grasp {int(np.flatnonzero(bad)[0])}")
-    norms = np.linalg.norm(grasps.wrist_quat_wxyz, axis=1)
-    if np.any(norms < 1e-6):
-        raise InputError(path, "wrist_quat_wxyz", "non-zero quaternions", f"a zero quaternion in grasp {int(np.argmin(norms))}")
 
 
 def filter_grasps(model, record, grasps: GraspFile, config: SimConfig, urdf, workers: int = 1,
@@ -103,8 +82,7 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
     config = config or SimConfig()
     model = HandModel.load(hand)
     record = ObjectRecord.load(object_path)
-    grasps = read_grasps(grasps_path)
-    check_grasps(grasps, grasps_path, model, record)
+    grasps = read_grasps(grasps_path, GraspKeys.of(model, record.object_id))
     desc = f"filter {model.name} x {record.object_id}"
     with tempfile.TemporaryDirectory(prefix="cedex-sim-") as tmp:
         if urdf is None:

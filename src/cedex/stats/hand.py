@@ -14,6 +14,7 @@ from .. import metrics as M
 from ..errors import InputError
 from ..io.atomic import write_text_atomic
 from ..io.filtered import FilteredFile, read_filtered
+from ..io.grasps import GraspKeys
 from .reference import SOURCE, reference_success
 
 log = logging.getLogger(__name__)
@@ -49,12 +50,11 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
     paths = sorted((Path(p) for p in filtered_paths), key=lambda p: str(p))
     if not paths:
         raise InputError(None, "filtered files", f"at least one filtered file of hand '{hand}'", "none")
-    files = [(p, read_filtered(p)) for p in paths]
-    joint_names = files[0][1].grasps.joint_names
-    for p, f in files[1:]:
-        if f.grasps.joint_names != joint_names:
-            raise InputError(p, "joint_names", f"the joints of the other files of hand '{hand}' {joint_names}",
-                             f.grasps.joint_names)
+    first = read_filtered(paths[0])
+    # the other files must be of the first one's hand (the config's name of a hand may differ from its spec's)
+    keys = GraspKeys(first.grasps.attrs.get("hand"), tuple(first.grasps.joint_names), given=f"the hand of {paths[0]}")
+    files = [(paths[0], first)] + [(p, read_filtered(p, keys)) for p in paths[1:]]
+    joint_names = first.grasps.joint_names
     objects, per_obj_div, sets = {}, [], []
     reasons: Counter = Counter()
     pen_all, pen_ok = [], []
