@@ -10,12 +10,17 @@ from snakemake.utils import min_version
 
 min_version("9.0")
 
+import sys
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
 
 from cedex.errors import CedexError
+from cedex.run_lock import clear_stale_locks, forget_run, record_run
 from cedex.settings import read_yaml
+
+if clear_stale_locks():  # a run killed hard left its lock: the same command resumes (cedex.run_lock)
+    print("Removed the lock of a killed run (.snakemake/locks); resuming.", file=sys.stderr)
 
 if Path("config/config.yaml").is_file():  # Snakemake's own message names neither the file nor the line
     try:
@@ -37,6 +42,18 @@ include: "workflow/rules/stats.smk"
 include: "workflow/rules/package.smk"
 include: "workflow/rules/audit.smk"
 include: "workflow/rules/paper.smk"
+
+
+onstart:
+    record_run()
+
+
+onsuccess:
+    forget_run()
+
+
+onerror:
+    forget_run()
 
 
 rule all:

@@ -184,3 +184,26 @@ def test_checkpoint_with_retired_training_settings_still_loads(trained, tmp_path
     torch.save(ck, old)
     with pytest.raises(InputError, match="field 'contact.model.dtype'"):
         load_checkpoint(old)
+
+
+def test_same_data_and_seed_give_the_same_checkpoint_bytes(trained, dataset_dir, tiny_config_file, tmp_path):
+    """No wall time, thread count, host or temporary name in the checkpoint or its report: a second
+    training under another name and thread count writes the same bytes (timings go to the log)."""
+    import json
+
+    from cedex.cli import main
+
+    first, rc = trained
+    assert rc == 0
+    out = tmp_path / "again" / "other_name.pt"
+    threads = torch.get_num_threads()
+    try:
+        assert main(["contact", "train", "--data", str(dataset_dir), "--out", str(out), "--config",
+                     str(tiny_config_file), "--steps", str(TRAIN_STEPS), "--threads", "1", "--no-progress"]) == 0
+    finally:
+        torch.set_num_threads(threads)
+    assert out.read_bytes() == first.read_bytes()
+    assert out.with_suffix(".eval.json").read_bytes() == first.with_suffix(".eval.json").read_bytes()
+    stats = json.loads(out.with_suffix(".eval.json").read_text())["stats"]
+    assert not {"seconds", "steps_per_s", "threads", "machine", "torch"} & set(stats)
+    assert "steps/s" in out.with_suffix(".log").read_text()  # the timing is in the log

@@ -55,7 +55,7 @@ def snakemake(workdir: Path, *args: str, configfile: Path | None = None, check: 
 
 def job_logs(workdir: Path, tail: int = 1500) -> str:
     out = []
-    for f in sorted((workdir / "logs").rglob("*.log")) if (workdir / "logs").is_dir() else []:
+    for f in sorted((workdir / "results" / "logs").rglob("*.log")) if (workdir / "results" / "logs").is_dir() else []:
         text = f.read_text(errors="replace")
         if "Error" in text or "error" in text:
             out.append(f"\n--- {f.relative_to(workdir)}\n{text[-tail:]}")

@@ -51,8 +51,8 @@ def test_every_output_exists(tiny_run):
     assert not extra
     # every stage left a log and a benchmark
     for rule in STAGE_RULES:
-        assert list((tiny_run / "logs").glob(f"{rule}*/**/*.log")) or list((tiny_run / "logs").glob(f"{rule}*/*.log")), rule
-        assert list((tiny_run / "benchmarks").glob(f"{rule}*/**/*.tsv")) or list((tiny_run / "benchmarks").glob(f"{rule}*/*.tsv")), rule
+        assert list((tiny_run / "results" / "logs").glob(f"{rule}*/**/*.log")) or list((tiny_run / "results" / "logs").glob(f"{rule}*/*.log")), rule
+        assert list((tiny_run / "results" / "benchmarks").glob(f"{rule}*/**/*.tsv")) or list((tiny_run / "results" / "benchmarks").glob(f"{rule}*/*.tsv")), rule
 
 
 def test_grasp_counts(tiny_run):
@@ -178,7 +178,7 @@ def test_interrupted_run_resumes_to_the_same_dataset(tiny_run, tmp_path):
     log = open(wd / "killed.log", "w")
     proc = subprocess.Popen(snakemake_cmd(wd, "--cores", CORES, "all"), cwd=wd, env=snakemake_env(),
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
-    bench = wd / "benchmarks" / "optimize"
+    bench = wd / "results" / "benchmarks" / "optimize"
     deadline = time.monotonic() + RUN_TIMEOUT
     try:
         while proc.poll() is None and time.monotonic() < deadline:

@@ -12,9 +12,9 @@ rule audit:
     output:
         f"{RESULTS}/audit/{{hand}}/{{object}}.rrd",
     log:
-        "logs/audit/{hand}/{object}.log",
+        f"{LOGS}/audit/{{hand}}/{{object}}.log",
     benchmark:
-        "benchmarks/audit/{hand}/{object}.tsv"
+        f"{BENCHMARKS}/audit/{{hand}}/{{object}}.tsv"
     params:
         hand=lambda wildcards: hand_arg(wildcards.hand),
         results=lambda wildcards, input: str(Path(input.obj).parent.parent),

@@ -52,6 +52,10 @@ HANDS = list(config["hands"])
 if len(set(HANDS)) != len(HANDS):
     raise WorkflowError(f"config 'hands': each hand once, got {HANDS}")
 RESULTS = config.get("results", "results")
+# each job's log and benchmark (wall time, memory) beside the results they belong to, so two
+# configs with their own results folders do not mix them
+LOGS = f"{RESULTS}/logs"
+BENCHMARKS = f"{RESULTS}/benchmarks"
 SEED = int(config["seed"])
 DEVICE = str(config.get("device", "cpu"))
 USES_GPU = DEVICE.startswith("cuda")
@@ -211,7 +215,7 @@ CONTACT = config.get("contact", {})
 CONTACT_MAPS = int(CONTACT.get("maps", 64))
 CHECKPOINT_SETTING = str(CONTACT.get("checkpoint", "shipped"))
 TRAINED_CHECKPOINT = f"{RESULTS}/contact_model/cvae.pt"
-TRAINED_SIDE_FILES = {k: f"{RESULTS}/contact_model/cvae.{k}" for k in ("log", "losses.png", "eval.json")}
+TRAINED_SIDE_FILES = {k: f"{RESULTS}/contact_model/cvae.{k}" for k in ("losses.png", "eval.json")}
 TRAIN_DATA = str(CONTACT.get("train_data", "human"))
 
 

@@ -11,9 +11,9 @@ rule stage_config:
     output:
         f"{RESULTS}/config/{{stage}}.yaml",
     log:
-        "logs/stage_config/{stage}.log",
+        f"{LOGS}/stage_config/{{stage}}.log",
     benchmark:
-        "benchmarks/stage_config/{stage}.tsv"
+        f"{BENCHMARKS}/stage_config/{{stage}}.tsv"
     params:
         settings=lambda wildcards: stage_settings(wildcards.stage),
     localrule: True
@@ -32,9 +32,9 @@ rule human_synthesize:
         contacts=f"{RESULTS}/human_contacts/{{object}}.h5",
         report=f"{RESULTS}/human_contacts/{{object}}.json",
     log:
-        "logs/human_synthesize/{object}.log",
+        f"{LOGS}/human_synthesize/{{object}}.log",
     benchmark:
-        "benchmarks/human_synthesize/{object}.tsv"
+        f"{BENCHMARKS}/human_synthesize/{{object}}.tsv"
     params:
         seed=SEED,
     threads: THREADS["human"]
@@ -54,9 +54,9 @@ rule contact_synthetic:
     output:
         directory(f"{RESULTS}/contact_model/synthetic"),
     log:
-        "logs/contact_synthetic/synthetic.log",
+        f"{LOGS}/contact_synthetic/synthetic.log",
     benchmark:
-        "benchmarks/contact_synthetic/synthetic.tsv"
+        f"{BENCHMARKS}/contact_synthetic/synthetic.tsv"
     params:
         maps=CONTACT.get("synthetic_maps", 32),
         n_points=config.get("ingest", {}).get("n_points", 2048),
@@ -78,13 +78,13 @@ rule train_contact:
         settings=stage_config("contact"),
     output:
         checkpoint=TRAINED_CHECKPOINT,
-        log=TRAINED_SIDE_FILES["log"],
         curves=TRAINED_SIDE_FILES["losses.png"],
         report=TRAINED_SIDE_FILES["eval.json"],
     log:
-        "logs/train_contact/train.log",
+        run=f"{LOGS}/train_contact/train.log",
+        training=f"{LOGS}/train_contact/cvae.log",  # timestamps and timings: a log, not a result
     benchmark:
-        "benchmarks/train_contact/train.tsv"
+        f"{BENCHMARKS}/train_contact/train.tsv"
     threads: THREADS["contact_train"]
     resources:
         **stage_resources("contact_train", mem_mb=4000, runtime=240),
@@ -92,7 +92,7 @@ rule train_contact:
         "../envs/cedex.yaml"
     shell:
         "cedex contact train --data {input.data} --out {output.checkpoint} --config {input.settings} "
-        "--threads {threads} --no-progress > {log} 2>&1"
+        "--threads {threads} --no-progress --log {log.training} > {log.run} 2>&1"
 
 
 for _shard, _objs in SHARDS.items():
@@ -107,9 +107,9 @@ for _shard, _objs in SHARDS.items():
         output:
             [contact_file(o) for o in _objs],
         log:
-            f"logs/sample_contacts/{_shard}.log",
+            f"{LOGS}/sample_contacts/{_shard}.log",
         benchmark:
-            f"benchmarks/sample_contacts/{_shard}.tsv"
+            f"{BENCHMARKS}/sample_contacts/{_shard}.tsv"
         params:
             k=CONTACT_MAPS,
             seed=SEED,

@@ -17,9 +17,9 @@ for _hand in HANDS:
             output:
                 [filtered_file(_hand, o) for o in _objs],
             log:
-                f"logs/filter/{_hand}/{_shard}.log",
+                f"{LOGS}/filter/{_hand}/{_shard}.log",
             benchmark:
-                f"benchmarks/filter/{_hand}/{_shard}.tsv"
+                f"{BENCHMARKS}/filter/{_hand}/{_shard}.tsv"
             params:
                 hand=hand_arg(_hand),
                 trajectory=_trajectory_flag(_hand, _objs),

@@ -7,9 +7,9 @@ rule export_hand:
     output:
         urdf=f"{RESULTS}/hands/{{hand}}/{{hand}}.urdf",
     log:
-        "logs/export_hand/{hand}.log",
+        f"{LOGS}/export_hand/{{hand}}.log",
     benchmark:
-        "benchmarks/export_hand/{hand}.tsv"
+        f"{BENCHMARKS}/export_hand/{{hand}}.tsv"
     params:
         outdir=lambda wildcards, output: str(Path(output.urdf).parent),
     localrule: True

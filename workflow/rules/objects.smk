@@ -15,9 +15,9 @@ for _shard, _objs in SHARDS.items():
         output:
             [object_file(o) for o in _objs],
         log:
-            f"logs/prepare_objects/{_shard}.log",
+            f"{LOGS}/prepare_objects/{_shard}.log",
         benchmark:
-            f"benchmarks/prepare_objects/{_shard}.tsv"
+            f"{BENCHMARKS}/prepare_objects/{_shard}.tsv"
         params:
             object_list=OBJECT_LIST,
             outdir=lambda wildcards, output: str(Path(output[0]).parent),

@@ -18,9 +18,9 @@ for _hand in HANDS:
             output:
                 [grasps_file(_hand, o) for o in _objs],
             log:
-                f"logs/optimize/{_hand}/{_shard}.log",
+                f"{LOGS}/optimize/{_hand}/{_shard}.log",
             benchmark:
-                f"benchmarks/optimize/{_hand}/{_shard}.tsv"
+                f"{BENCHMARKS}/optimize/{_hand}/{_shard}.tsv"
             params:
                 hand=hand_arg(_hand),
                 script=str(SCRIPTS / "shard.py"),

@@ -17,9 +17,9 @@ rule package:
         # build replaces the whole folder atomically
         card=f"{RESULTS}/dataset/README.md",
     log:
-        "logs/package/package.log",
+        f"{LOGS}/package/package.log",
     benchmark:
-        "benchmarks/package/package.tsv"
+        f"{BENCHMARKS}/package/package.tsv"
     params:
         results=lambda wildcards, input: str(Path(input.objects[0]).parent.parent),
         dataset=lambda wildcards, output: str(Path(output.card).parent),

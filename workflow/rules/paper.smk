@@ -20,9 +20,9 @@ rule paper_runs:
     output:
         manifest=f"{PAPER_OUT}/units.json",
     log:
-        "logs/paper/runs.log",
+        f"{LOGS}/paper/runs.log",
     benchmark:
-        "benchmarks/paper/runs.tsv"
+        f"{BENCHMARKS}/paper/runs.tsv"
     params:
         out=lambda wildcards, output: os.path.dirname(output[0]),
         flags=paper_flags(),
@@ -45,9 +45,9 @@ rule paper_tables:
         json=f"{PAPER_OUT}/tables.json",
         plots=[f"{PAPER_OUT}/plots/success_by_setting.png", f"{PAPER_OUT}/plots/ablations.png"],
     log:
-        "logs/paper/tables.log",
+        f"{LOGS}/paper/tables.log",
     benchmark:
-        "benchmarks/paper/tables.tsv"
+        f"{BENCHMARKS}/paper/tables.tsv"
     params:
         out=lambda wildcards, output: os.path.dirname(output[0]),
         flags=paper_flags(),

@@ -8,9 +8,9 @@ rule stats_hand:
     output:
         f"{RESULTS}/stats/{{hand}}.json",
     log:
-        "logs/stats_hand/{hand}.log",
+        f"{LOGS}/stats_hand/{{hand}}.log",
     benchmark:
-        "benchmarks/stats_hand/{hand}.tsv"
+        f"{BENCHMARKS}/stats_hand/{{hand}}.tsv"
     threads: 1
     resources:
         **stage_resources("stats", mem_mb=2000, runtime=10),
@@ -27,9 +27,9 @@ rule stats_summary:
         summary=f"{RESULTS}/stats/summary.json",
         plots=[f"{RESULTS}/stats/{p}" for p in STATS_PLOTS],
     log:
-        "logs/stats_summary/summary.log",
+        f"{LOGS}/stats_summary/summary.log",
     benchmark:
-        "benchmarks/stats_summary/summary.tsv"
+        f"{BENCHMARKS}/stats_summary/summary.tsv"
     params:
         plots=lambda wildcards, output: str(Path(output.summary).parent),
     threads: 1

@@ -2,7 +2,7 @@
 
     python workflow/scripts/benchmark_summary.py [BENCHMARKS_DIR] [--json OUT]
 
-For each stage (the first folder under benchmarks/, shard suffixes merged): jobs, the sum of
+For each stage (the first folder under results/benchmarks/, shard suffixes merged): jobs, the sum of
 the jobs' wall times (job-seconds), the longest job, and the stage's span on the clock (first
 job start to last job end; a job's end is its benchmark file's modification time, its start
 that minus its wall time), plus the whole run's span.
@@ -56,7 +56,7 @@ def summarize(root: Path) -> dict:
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("benchmarks", nargs="?", default="benchmarks")
+    p.add_argument("benchmarks", nargs="?", default="results/benchmarks")
     p.add_argument("--json", help="also write the summary here")
     args = p.parse_args(argv)
     res = summarize(Path(args.benchmarks))

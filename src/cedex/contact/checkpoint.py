@@ -9,7 +9,8 @@ reads it) holds::
     model_hash      sha256 of the architecture version + model hyper-parameters
     data_hash       sha256 over the training files' content hashes (cedex.contact.data.data_hash)
     data_files      [{name, object_id, sha256, maps, split, role (train|heldout)}]
-    stats           contact_mean (the baseline), steps, seconds, steps_per_s, parameters, torch
+    stats           contact_mean (the baseline), steps, maps_per_step, steps_per_epoch, parameters, prior
+                    (no timings, threads or host: the bytes depend on the data, settings and seed only)
     evaluation      the held-out acceptance numbers (cedex.contact.evaluate.evaluate)
     history         logged losses and held-out checks
     state_dict      the weights
@@ -18,6 +19,7 @@ reads it) holds::
 from __future__ import annotations
 
 import hashlib
+import io
 import logging
 from dataclasses import asdict, dataclass, fields
 from pathlib import Path
@@ -87,8 +89,10 @@ def save_checkpoint(path: str | Path, model: ContactCVAE, config: ContactConfig,
         "history": history,
         "state_dict": {k: v.detach().cpu().clone() for k, v in model.state_dict().items()},
     }
+    buffer = io.BytesIO()  # saved from memory: torch names the archive after a file (here a temp name)
+    torch.save(payload, buffer)
     with atomic_path(path, suffix=".pt") as tmp:
-        torch.save(payload, tmp)
+        tmp.write_bytes(buffer.getvalue())
     return path
 
 

@@ -20,7 +20,6 @@ import typing
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-import yaml
 
 from ..closed_config import field_names, reject_unknown_keys
 from ..errors import InputError

@@ -189,7 +189,7 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
         n_acc += 1
         if step % tc.log_every == 0 or step == total:
             row = {"kind": "train", "step": step, "beta": beta, "lr": sched.get_last_lr()[0],
-                   **{k: v / n_acc for k, v in acc.items()}, "seconds": time.perf_counter() - t0}
+                   **{k: v / n_acc for k, v in acc.items()}}
             history.append(row)
             log.info("step %d/%d loss %.4f l1 %.4f ce %.3f kl %.2f (c %.2f, p %.2f) beta %.2f lr %.2e",
                      step, total, row["loss"], row["l1"], row["ce"], row["kl"], row["kl_contact"], row["kl_part"], beta, row["lr"])
@@ -215,11 +215,12 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
     report["acceptance"] = acceptance(report)
     log.info("final held-out evaluation: %s", json.dumps({k: v for k, v in report.items() if k != "per_object"}))
     stats = {
-        "contact_mean": mean_c, "steps": total, "seconds": seconds, "steps_per_s": total / seconds,
+        "contact_mean": mean_c, "steps": total,
         "maps_per_step": per_step, "steps_per_epoch": steps_per_epoch, "parameters": n_params,
-        "torch": str(torch.__version__), "threads": torch.get_num_threads(), "machine": platform.machine(),
         "prior": prior or "standard normal",
-    }
+    }  # no timings, threads or host: same data and seed, same checkpoint bytes (those go to the log)
+    log.info("trained %d steps in %.1f s (%.2f steps/s) with torch %s, %d threads, on %s", total, seconds,
+             total / seconds, torch.__version__, torch.get_num_threads(), platform.machine())
     held_ids = {o.object_id for o in held}
     data_files = [{"name": Path(o.path).name, "object_id": o.object_id, "sha256": o.sha256, "maps": o.n_maps,
                    "split": o.split or "", "role": "heldout" if o.object_id in held_ids else "train"} for o in objs]

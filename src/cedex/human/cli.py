@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import json
-
-import yaml
+import logging
 
 
 def register(sub) -> None:
@@ -51,10 +50,10 @@ def _synthesize(args) -> int:
 
     torch.set_num_threads(args.threads)
     res = synthesize_to_file(args.object, args.out, _config(args), split=args.split, progress=not args.no_progress)
-    if args.report:
+    if args.report:  # counts only: the report sits among the results, the time goes to the log
         write_text_atomic(args.report, json.dumps(
-            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept, "seconds": round(res.seconds, 1)},
-            indent=1, sort_keys=True) + "\n")
+            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept}, indent=1, sort_keys=True) + "\n")
+    logging.getLogger(__name__).info("%s in %.1f s", args.out, res.seconds)
     print(args.out)
     return 0
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-import yaml
 
 from ..closed_config import closed_dataclass
 from ..errors import InputError

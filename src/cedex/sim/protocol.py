@@ -20,7 +20,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from ..closed_config import field_names, reject_unknown_keys
 from ..errors import InputError
