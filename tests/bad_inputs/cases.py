@@ -221,7 +221,10 @@ FILTERED_EDITS = {
 def _other_hand_filtered(tmp: Path, v: Valid) -> Bad:
     """Two filtered files given to one hand's stats, the second of another hand."""
     first = shutil.copy2(v.filtered, tmp / "a_filtered.h5")
-    p = copy_h5(v.filtered, tmp / "b_other.h5", set_attr("hand", "allegro"))
+    def other(f):
+        f.attrs.update({"hand": "allegro", "object_id": "cube_m", "filter_object_id": "cube_m"})
+
+    p = copy_h5(v.filtered, tmp / "b_other.h5", other)
     argv = stats_argv(Path(first), tmp)
     return Bad([*argv, str(p)], str(p), "hand")
 

@@ -70,6 +70,25 @@ def make_workdir(path: Path) -> Path:
     return path
 
 
+# the README's command, with the tiny config (run in a folder laid out as the repository)
+README_COMMAND = ["snakemake", "--cores", CORES, "all", "--configfile", "config/tiny.yaml"]
+
+
+def readme_workdir(path: Path) -> Path:
+    """A workdir in which the README's plain command runs: the tiny config plus links to the
+    Snakefile, the workflow and the workflow profile (profiles/default, found beside the Snakefile)."""
+    make_workdir(path)
+    for name in ("Snakefile", "workflow", "profiles"):
+        (path / name).symlink_to(REPO / name)
+    return path
+
+
+def result_bytes(results: Path) -> dict[str, bytes]:
+    """Every file under ``results`` but the jobs' logs and benchmarks (they hold wall times)."""
+    return {p.relative_to(results).as_posix(): p.read_bytes() for p in sorted(results.rglob("*"))
+            if p.is_file() and p.relative_to(results).parts[0] not in ("logs", "benchmarks")}
+
+
 def copy_tree(src: Path, dst: Path) -> Path:
     """A copy of a finished run (files, modification times and Snakemake's metadata)."""
     shutil.copytree(src, dst, symlinks=True)
@@ -90,10 +109,6 @@ def job_counts(output: str) -> dict[str, int]:
                     counts[m[1]] = int(m[2])
             break
     return counts
-
-
-def parquet_bytes(dataset: Path) -> dict[str, bytes]:
-    return {p.relative_to(dataset).as_posix(): p.read_bytes() for p in sorted(dataset.rglob("*.parquet"))}
 
 
 @pytest.fixture(scope="session")

@@ -42,18 +42,48 @@ def test_tiny_config_dry_run(tmp_path):
 
 
 @pytest.mark.parametrize("key, value, message", [
-    ("colour", "blue", "Additional properties are not allowed ('colour' was unexpected)"),
-    ("optimize.n_inits", 4, "Additional properties are not allowed ('n_inits' was unexpected)"),
-    ("sim.drive.stifness", 10.0, "Additional properties are not allowed ('stifness' was unexpected)"),
-    ("optimize.n_init", "eight", "'eight' is not of type 'integer'"),
-    ("seed", 1.5, "1.5 is not of type 'integer'"),
-    ("contact.maps", 0, "0 is less than the minimum of 1"),
-    ("optimize.alignment", "sideways", "'sideways' is not one of ['aligned', 'agnostic']"),
+    ("colour", "blue", "field 'colour': expected one of the keys audit, contact,"),
+    ("optimize.n_inits", 4, "field 'optimize.n_inits': expected one of the keys alignment,"),
+    ("sim.drive.stifness", 10.0, "field 'sim.drive.stifness': expected one of the keys"),
+    ("optimize.n_init", "eight", "field 'optimize.n_init': expected a value of type integer, got eight"),
+    ("seed", 1.5, "field 'seed': expected a value of type integer, got 1.5"),
+    ("contact.maps", 0, "field 'contact.maps': expected a value >= 1, got 0"),
+    ("optimize.alignment", "sideways", "field 'optimize.alignment': expected one of ['aligned', 'agnostic'], got sideways"),
 ])
 def test_schema_errors(tmp_path, key, value, message):
-    out = _failing_dry_run(_tiny(tmp_path, **{key: value}))
+    """The message names the config file that sets the key, the key and what was expected."""
+    wd = _tiny(tmp_path, **{key: value})
+    out = _failing_dry_run(wd)
     assert "Error validating config file" in out, out[-3000:]
-    assert message in out, out[-3000:]
+    assert f"{wd / 'config' / 'tiny.yaml'}: {message}" in out, out[-3000:]
+
+
+def test_yaml_syntax_error_names_the_file_and_line(tmp_path):
+    wd = _tiny(tmp_path)
+    (wd / "config" / "config.yaml").write_text("seed: 0\nhands: [barrett\n")  # the Snakefile's configfile
+    out = _failing_dry_run(wd)
+    assert "config/config.yaml: field 'line 3, column 1': expected valid YAML" in out, out[-3000:]
+
+
+def test_a_failed_job_shows_its_error_on_the_console(tmp_path):
+    """The workflow profile's show-failed-logs: a hand whose URDF lacks a collision mesh fails in
+    export_hand, and the console shows the stage's message (file, field), not only the exit status."""
+    wd = _tiny(tmp_path, hands=["mine"], hand_specs={"mine": "hand/mine.yaml"})
+    (wd / "hand").mkdir()
+    (wd / "hand" / "mine.urdf").write_text(
+        '<robot name="mine"><link name="base"><collision><geometry><mesh filename="meshes/gone.stl"/></geometry>'
+        '</collision></link><link name="f1"><collision><geometry><box size="0.01 0.01 0.04"/></geometry></collision>'
+        '</link><joint name="j1" type="revolute"><parent link="base"/><child link="f1"/><axis xyz="0 1 0"/>'
+        '<limit lower="0" upper="1" effort="1" velocity="1"/></joint></robot>')
+    (wd / "hand" / "mine.yaml").write_text(yaml.safe_dump({
+        "name": "mine", "model": {"urdf": "mine.urdf"}, "wrist_link": "base",
+        "palm": {"center": [0, 0, 0.01], "approach": [0, 0, 1]},
+        "parts": [{"name": "palm", "links": ["base"], "human": ["palm"]},
+                  {"name": "finger", "links": ["f1"], "human": ["index_distal"]}]}))
+    p = snakemake(wd, "--cores", "1", "results/hands/mine/mine.urdf", check=False, timeout=300)
+    out = p.stdout + p.stderr
+    assert p.returncode != 0
+    assert "link 'base' collision[0] mesh" in out and "an existing mesh file" in out, out[-3000:]
 
 
 def test_object_list_row_with_missing_mesh_names_the_row(tmp_path):

@@ -14,8 +14,8 @@ import h5py
 import pytest
 import yaml
 
-from .conftest import (CORES, REPO, RUN_TIMEOUT, copy_tree, job_counts, make_workdir, parquet_bytes, snakemake,
-                       snakemake_cmd, snakemake_env)
+from .conftest import (CORES, README_COMMAND, REPO, RUN_TIMEOUT, copy_tree, job_counts, make_workdir, readme_workdir,
+                       result_bytes, snakemake, snakemake_env)
 
 pytestmark = pytest.mark.slow
 
@@ -172,11 +172,12 @@ def _kill_hard(pid: int) -> None:
 
 def test_interrupted_run_resumes_to_the_same_dataset(tiny_run, tmp_path):
     """SIGKILL to the run and its running jobs once the first optimize job has finished; the
-    rerun (--rerun-incomplete) keeps the finished jobs' files and ends with the clean run's
-    parquet bytes."""
-    wd = make_workdir(tmp_path / "killed")
+    README's command, run again as it is (no --unlock, no --rerun-incomplete: the workflow profile
+    and the stale-lock check do that), keeps the finished jobs' files and ends with the clean run's
+    bytes in every file under results/ (logs/ and benchmarks/ hold timings)."""
+    wd = readme_workdir(tmp_path / "killed")
     log = open(wd / "killed.log", "w")
-    proc = subprocess.Popen(snakemake_cmd(wd, "--cores", CORES, "all"), cwd=wd, env=snakemake_env(),
+    proc = subprocess.Popen(README_COMMAND, cwd=wd, env=snakemake_env(),
                             stdout=log, stderr=subprocess.STDOUT, start_new_session=True)
     bench = wd / "results" / "benchmarks" / "optimize"
     deadline = time.monotonic() + RUN_TIMEOUT
@@ -201,11 +202,12 @@ def test_interrupted_run_resumes_to_the_same_dataset(tiny_run, tmp_path):
     assert all(p.is_file() for p in done)
     mtimes = {p: p.stat().st_mtime_ns for p in done}
 
-    snakemake(wd, "--unlock")  # a killed Snakemake leaves its lock behind
-    snakemake(wd, "--cores", CORES, "--rerun-incomplete", "all")
+    assert (wd / ".snakemake" / "locks").is_dir()  # the killed run's lock is still there
+    p = subprocess.run(README_COMMAND, cwd=wd, env=snakemake_env(), capture_output=True, text=True, timeout=RUN_TIMEOUT)
+    assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-6000:]
+    assert "Using workflow specific profile" in p.stderr
     assert {p: p.stat().st_mtime_ns for p in done} == mtimes, "the finished optimize job ran again"
-    clean = parquet_bytes(tiny_run / "results" / "dataset")
-    resumed = parquet_bytes(wd / "results" / "dataset")
+    clean, resumed = result_bytes(tiny_run / "results"), result_bytes(wd / "results")
     assert clean.keys() == resumed.keys()
     differ = [k for k in clean if clean[k] != resumed[k]]
-    assert not differ, f"parquet files differ from the clean run's: {differ}"
+    assert not differ, f"files differ from the clean run's: {differ}"
