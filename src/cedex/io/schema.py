@@ -17,6 +17,7 @@ import h5py
 import numpy as np
 
 from ..errors import InputError
+from .h5read import check_finite, open_h5, read_array
 
 Shape = tuple  # of int | str; "*" matches any size
 
@@ -52,8 +53,6 @@ class FileSchema:
 
     def validate(self, path: str | Path) -> dict[str, int]:
         """Raise :class:`InputError` naming the file and field on the first problem; return bound symbols."""
-        from .h5read import check_finite, open_h5, read_array
-
         path = Path(path)
         symbols: dict[str, int] = {}
         with open_h5(path, self.name) as f:
