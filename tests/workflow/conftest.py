@@ -83,10 +83,39 @@ def readme_workdir(path: Path) -> Path:
     return path
 
 
-def result_bytes(results: Path) -> dict[str, bytes]:
+def _result_files(results: Path) -> list[str]:
     """Every file under ``results`` but the jobs' logs and benchmarks (they hold wall times)."""
-    return {p.relative_to(results).as_posix(): p.read_bytes() for p in sorted(results.rglob("*"))
-            if p.is_file() and p.relative_to(results).parts[0] not in ("logs", "benchmarks")}
+    return [p.relative_to(results).as_posix() for p in sorted(results.rglob("*"))
+            if p.is_file() and p.relative_to(results).parts[0] not in ("logs", "benchmarks")]
+
+
+_RERUN_IDS = re.compile(r"(chunk|row|rec)_[0-9A-Fa-f]{32}|[0-9a-f]{8}(-[0-9a-f]{4}){3}-[0-9a-f]{12}"
+                        r"|\d{4}-\d\d-\d\dT[\d:.]+")
+_BLUEPRINT = re.compile(r" - /(viewport|view/|container/)")
+
+
+def rrd_data(path: Path) -> list[str]:
+    """The data chunks of a rerun recording as printed by `rerun rrd print -vvv`, sorted, with the ids
+    and times the rerun SDK draws itself (chunk, row and store ids, view ids, blueprint log time)
+    masked and the viewer's blueprint left out (`rerun rrd compare` would do, but calls NaN != NaN). The
+    printer elides long lists: the filtered files those come from are compared byte for byte."""
+    p = subprocess.run(["rerun", "rrd", "print", "-vvv", str(path)], env=snakemake_env(), capture_output=True,
+                       text=True, check=True)
+    chunks = re.split(r"\n(?=Chunk\()", _RERUN_IDS.sub("ID", p.stdout))
+    return sorted(c for c in chunks if c.startswith("Chunk(") and not _BLUEPRINT.search(c.splitlines()[0]))
+
+
+def differing_results(a: Path, b: Path) -> list[str]:
+    """Files of two results folders that differ (or exist in one only): by bytes, except rerun
+    recordings (their bytes carry ids the rerun SDK draws from time and chance): by their data."""
+    fa, fb = _result_files(a), _result_files(b)
+    differ = sorted(set(fa) ^ set(fb))
+    for rel in sorted(set(fa) & set(fb)):
+        same = rrd_data(a / rel) == rrd_data(b / rel) if rel.endswith(".rrd") else \
+            (a / rel).read_bytes() == (b / rel).read_bytes()
+        if not same:
+            differ.append(rel)
+    return differ
 
 
 def copy_tree(src: Path, dst: Path) -> Path:

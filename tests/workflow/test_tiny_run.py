@@ -14,8 +14,8 @@ import h5py
 import pytest
 import yaml
 
-from .conftest import (CORES, README_COMMAND, REPO, RUN_TIMEOUT, copy_tree, job_counts, make_workdir, readme_workdir,
-                       result_bytes, snakemake, snakemake_env)
+from .conftest import (CORES, README_COMMAND, REPO, RUN_TIMEOUT, copy_tree, differing_results, job_counts, make_workdir,
+                       readme_workdir, snakemake, snakemake_env)
 
 pytestmark = pytest.mark.slow
 
@@ -207,7 +207,5 @@ def test_interrupted_run_resumes_to_the_same_dataset(tiny_run, tmp_path):
     assert p.returncode == 0, p.stdout[-3000:] + p.stderr[-6000:]
     assert "Using workflow specific profile" in p.stderr
     assert {p: p.stat().st_mtime_ns for p in done} == mtimes, "the finished optimize job ran again"
-    clean, resumed = result_bytes(tiny_run / "results"), result_bytes(wd / "results")
-    assert clean.keys() == resumed.keys()
-    differ = [k for k in clean if clean[k] != resumed[k]]
+    differ = differing_results(tiny_run / "results", wd / "results")
     assert not differ, f"files differ from the clean run's: {differ}"
