@@ -95,14 +95,23 @@ _BLUEPRINT = re.compile(r" - /(viewport|view/|container/)")
 
 
 def rrd_data(path: Path) -> list[str]:
-    """The data chunks of a rerun recording as printed by `rerun rrd print -vvv`, sorted, with the ids
-    and times the rerun SDK draws itself (chunk, row and store ids, view ids, blueprint log time)
-    masked and the viewer's blueprint left out (`rerun rrd compare` would do, but calls NaN != NaN). The
-    printer elides long lists: the filtered files those come from are compared byte for byte."""
+    """The data rows of a rerun recording as printed by `rerun rrd print -vvv`, each with its entity
+    path, sorted: the ids and times the rerun SDK draws itself (chunk, row and store ids, view ids,
+    blueprint log time) masked, the viewer's blueprint left out, and how the SDK happened to batch
+    rows into chunks (and so the tables' padding) ignored. (`rerun rrd compare` would do, but calls
+    NaN != NaN.) The printer elides long lists: the filtered files those come from are compared
+    byte for byte."""
     p = subprocess.run(["rerun", "rrd", "print", "-vvv", str(path)], env=snakemake_env(), capture_output=True,
                        text=True, check=True)
-    chunks = re.split(r"\n(?=Chunk\()", _RERUN_IDS.sub("ID", p.stdout))
-    return sorted(c for c in chunks if c.startswith("Chunk(") and not _BLUEPRINT.search(c.splitlines()[0]))
+    rows = []
+    for chunk in re.split(r"\n(?=Chunk\()", _RERUN_IDS.sub("ID", p.stdout)):
+        head = chunk.splitlines()[0] if chunk else ""
+        if not head.startswith("Chunk(") or _BLUEPRINT.search(head):
+            continue
+        entity = head.split(" - ")[1] if " - " in head else head
+        rows += [f"{entity} {re.sub(r'[ │]+', ' ', ln).strip()}" for ln in chunk.splitlines() if ln.startswith("│ │ ID")]
+    assert rows, f"no data rows in {path}"
+    return sorted(rows)
 
 
 def differing_results(a: Path, b: Path) -> list[str]:
