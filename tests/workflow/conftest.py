@@ -55,7 +55,7 @@ def snakemake(workdir: Path, *args: str, configfile: Path | None = None, check: 
 
 def job_logs(workdir: Path, tail: int = 1500) -> str:
     out = []
-    for f in sorted((workdir / "logs").rglob("*.log")) if (workdir / "logs").is_dir() else []:
+    for f in sorted((workdir / "results" / "logs").rglob("*.log")) if (workdir / "results" / "logs").is_dir() else []:
         text = f.read_text(errors="replace")
         if "Error" in text or "error" in text:
             out.append(f"\n--- {f.relative_to(workdir)}\n{text[-tail:]}")
@@ -68,6 +68,63 @@ def make_workdir(path: Path) -> Path:
     shutil.copy2(TINY_CONFIG, path / "config" / "tiny.yaml")
     shutil.copy2(TINY_OBJECTS, path / "config" / "tiny_objects.tsv")
     return path
+
+
+# the README's command, with the tiny config (run in a folder laid out as the repository)
+README_COMMAND = ["snakemake", "--cores", CORES, "all", "--configfile", "config/tiny.yaml"]
+
+
+def readme_workdir(path: Path) -> Path:
+    """A workdir in which the README's plain command runs: the tiny config plus links to the
+    Snakefile, the workflow and the workflow profile (profiles/default, found beside the Snakefile)."""
+    make_workdir(path)
+    for name in ("Snakefile", "workflow", "profiles"):
+        (path / name).symlink_to(REPO / name)
+    return path
+
+
+def _result_files(results: Path) -> list[str]:
+    """Every file under ``results`` but the jobs' logs and benchmarks (they hold wall times)."""
+    return [p.relative_to(results).as_posix() for p in sorted(results.rglob("*"))
+            if p.is_file() and p.relative_to(results).parts[0] not in ("logs", "benchmarks")]
+
+
+_RERUN_IDS = re.compile(r"(chunk|row|rec)_[0-9A-Fa-f]{32}|[0-9a-f]{8}(-[0-9a-f]{4}){3}-[0-9a-f]{12}"
+                        r"|\d{4}-\d\d-\d\dT[\d:.]+")
+_BLUEPRINT = re.compile(r" - /(viewport|view/|container/)")
+
+
+def rrd_data(path: Path) -> list[str]:
+    """The data rows of a rerun recording as printed by `rerun rrd print -vvv`, each with its entity
+    path, sorted: the ids and times the rerun SDK draws itself (chunk, row and store ids, view ids,
+    blueprint log time) masked, the viewer's blueprint left out, and how the SDK happened to batch
+    rows into chunks (and so the tables' padding) ignored. (`rerun rrd compare` would do, but calls
+    NaN != NaN.) The printer elides long lists: the filtered files those come from are compared
+    byte for byte."""
+    p = subprocess.run(["rerun", "rrd", "print", "-vvv", str(path)], env=snakemake_env(), capture_output=True,
+                       text=True, check=True)
+    rows = []
+    for chunk in re.split(r"\n(?=Chunk\()", _RERUN_IDS.sub("ID", p.stdout)):
+        head = chunk.splitlines()[0] if chunk else ""
+        if not head.startswith("Chunk(") or _BLUEPRINT.search(head):
+            continue
+        entity = head.split(" - ")[1] if " - " in head else head
+        rows += [f"{entity} {re.sub(r'[ │]+', ' ', ln).strip()}" for ln in chunk.splitlines() if ln.startswith("│ │ ID")]
+    assert rows, f"no data rows in {path}"
+    return sorted(rows)
+
+
+def differing_results(a: Path, b: Path) -> list[str]:
+    """Files of two results folders that differ (or exist in one only): by bytes, except rerun
+    recordings (their bytes carry ids the rerun SDK draws from time and chance): by their data."""
+    fa, fb = _result_files(a), _result_files(b)
+    differ = sorted(set(fa) ^ set(fb))
+    for rel in sorted(set(fa) & set(fb)):
+        same = rrd_data(a / rel) == rrd_data(b / rel) if rel.endswith(".rrd") else \
+            (a / rel).read_bytes() == (b / rel).read_bytes()
+        if not same:
+            differ.append(rel)
+    return differ
 
 
 def copy_tree(src: Path, dst: Path) -> Path:
@@ -90,10 +147,6 @@ def job_counts(output: str) -> dict[str, int]:
                     counts[m[1]] = int(m[2])
             break
     return counts
-
-
-def parquet_bytes(dataset: Path) -> dict[str, bytes]:
-    return {p.relative_to(dataset).as_posix(): p.read_bytes() for p in sorted(dataset.rglob("*.parquet"))}
 
 
 @pytest.fixture(scope="session")

@@ -6,12 +6,21 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
-validate(config, schema="../schemas/config.schema.yaml")
+from cedex.errors import CedexError
+from cedex.settings import check_run_config
+
+try:  # first our own check: it names the config file that sets the faulty key
+    check_run_config(
+        config,
+        [*reversed(workflow.overwrite_configfiles), *(f for f in workflow.configfiles if f not in workflow.overwrite_configfiles)],
+    )
+except CedexError as e:
+    raise WorkflowError(f"Error validating config file: {e}") from None
+validate(config, schema="../schemas/config.schema.yaml")  # fills in the schema's defaults
 
 os.environ.setdefault("XDG_CACHE_HOME", str(Path(".cache").resolve()))
 os.environ.setdefault("HF_HOME", str(Path(".cache/huggingface").resolve()))
 
-from cedex.errors import CedexError
 from cedex.objects.object_list import read_object_list
 
 SCRIPTS = Path(workflow.basedir) / "workflow" / "scripts"
@@ -43,6 +52,10 @@ HANDS = list(config["hands"])
 if len(set(HANDS)) != len(HANDS):
     raise WorkflowError(f"config 'hands': each hand once, got {HANDS}")
 RESULTS = config.get("results", "results")
+# each job's log and benchmark (wall time, memory) beside the results they belong to, so two
+# configs with their own results folders do not mix them
+LOGS = f"{RESULTS}/logs"
+BENCHMARKS = f"{RESULTS}/benchmarks"
 SEED = int(config["seed"])
 DEVICE = str(config.get("device", "cpu"))
 USES_GPU = DEVICE.startswith("cuda")
@@ -202,7 +215,7 @@ CONTACT = config.get("contact", {})
 CONTACT_MAPS = int(CONTACT.get("maps", 64))
 CHECKPOINT_SETTING = str(CONTACT.get("checkpoint", "shipped"))
 TRAINED_CHECKPOINT = f"{RESULTS}/contact_model/cvae.pt"
-TRAINED_SIDE_FILES = {k: f"{RESULTS}/contact_model/cvae.{k}" for k in ("log", "losses.png", "eval.json")}
+TRAINED_SIDE_FILES = {k: f"{RESULTS}/contact_model/cvae.{k}" for k in ("losses.png", "eval.json")}
 TRAIN_DATA = str(CONTACT.get("train_data", "human"))
 
 

@@ -3,8 +3,7 @@
 from __future__ import annotations
 
 import json
-
-import yaml
+import logging
 
 
 def register(sub) -> None:
@@ -32,15 +31,10 @@ def register(sub) -> None:
 
 
 def _config(args):
-    from ..overrides import apply_overrides
+    from ..settings import stage_settings
     from .synthesize import SynthesisConfig
 
-    data: dict = {}
-    if args.config:
-        with open(args.config) as f:
-            loaded = yaml.safe_load(f) or {}
-        data = dict(loaded.get("human", loaded))
-    apply_overrides(data, args.set)
+    data = stage_settings("human", args.config, args.set, ignore=("seed", "workers"))  # set by the run
     if args.seed is not None:
         data["seed"] = args.seed
     if args.workers is not None:
@@ -55,11 +49,11 @@ def _synthesize(args) -> int:
 
     set_threads(args.threads)
     res = synthesize_to_file(args.object, args.out, _config(args), split=args.split, progress=not args.no_progress)
-    if args.report:
+    if args.report:  # counts only: the report sits among the results, the time goes to the log
         write_text_atomic(args.report, json.dumps(
-            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept, "failures": res.failures,
-             "seconds": round(res.seconds, 1)},
+            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept, "failures": res.failures},
             indent=1, sort_keys=True) + "\n")
+    logging.getLogger(__name__).info("%s in %.1f s", args.out, res.seconds)
     print(args.out)
     return 0
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass, field, replace
 from pathlib import Path
 
-import yaml
 
 from ..closed_config import closed_dataclass
 from ..errors import InputError
@@ -90,8 +89,9 @@ class OptimizeConfig:
 
     @classmethod
     def from_yaml(cls, path: str | Path) -> "OptimizeConfig":
-        data = yaml.safe_load(Path(path).read_text()) or {}
-        return cls.from_dict(data.get("optimize", data), path)
+        from ..settings import section_of
+
+        return cls.from_dict(section_of(path, "optimize"), path)
 
     def to_dict(self) -> dict:
         return asdict(self)
