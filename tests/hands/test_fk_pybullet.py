@@ -7,6 +7,7 @@ import pytest
 import torch
 
 from cedex.hands.export import export_tree_urdf
+from cedex.hands.fk_check import fk_against_pybullet, random_q, random_wrist
 from cedex.hands.model import HandModel
 from cedex.tensor_args import TensorArgs
 
@@ -15,66 +16,28 @@ from .hand_cases import all_hand_params
 F64 = TensorArgs(dtype=torch.float64)
 
 
-def random_q(model: HandModel, n: int, seed: int = 0) -> torch.Tensor:
-    g = torch.Generator().manual_seed(seed)
-    u = torch.rand(n, model.dof, generator=g, dtype=torch.float64)
-    return model.lower + (model.upper - model.lower) * u
-
-
-def random_wrist(n: int, seed: int = 1):
-    from cedex.rotations import random_rotations
-
-    g = torch.Generator().manual_seed(seed)
-    return torch.randn(n, 3, generator=g, dtype=torch.float64) * 0.1, random_rotations(n, g)
-
-
-@pytest.fixture(scope="module")
-def pybullet_client():
-    import pybullet as p
-
-    cid = p.connect(p.DIRECT)
-    yield cid
-    p.disconnect(cid)
-
-
 @pytest.mark.parametrize("hand", all_hand_params())
-def test_fk_matches_pybullet(hand, tmp_path, pybullet_client):
-    import pybullet as p
-
+def test_fk_matches_pybullet(hand, tmp_path):
     model = HandModel.load(hand, F64)
     urdf = export_tree_urdf(model.tree, tmp_path, model.name)
-    pos, rot = random_wrist(20)
-    q = random_q(model, 20)
-    ours = model.forward(pos, rot, q).links.numpy()
-    from cedex.rotations import matrix_to_quat_wxyz_np, wxyz_to_xyzw
+    agree = fk_against_pybullet(model, n=20, urdf=urdf)
+    assert agree.links == len(model.link_names) and agree.configs == 20
+    assert agree.max_rotation < 1e-5
+    assert agree.base_position < 1e-9
+    assert agree.max_position < 1e-5, f"largest link position difference {agree.max_position:.3g} m"
 
-    body = p.loadURDF(str(urdf), useFixedBase=True, physicsClientId=pybullet_client)
-    try:
-        joint_index = {}
-        link_index = {}
-        for i in range(p.getNumJoints(body, physicsClientId=pybullet_client)):
-            info = p.getJointInfo(body, i, physicsClientId=pybullet_client)
-            joint_index[info[1].decode()] = i
-            link_index[info[12].decode()] = i
-        assert set(link_index) | {model.link_names[0]} == set(model.link_names)
-        full = model.model_joint_values(q).numpy()
-        worst = 0.0
-        for b in range(20):
-            quat = wxyz_to_xyzw(matrix_to_quat_wxyz_np(rot[b].numpy()))
-            p.resetBasePositionAndOrientation(body, pos[b].tolist(), quat.tolist(), physicsClientId=pybullet_client)
-            for n, v in zip(model.model_joint_names, full[b]):
-                p.resetJointState(body, joint_index[n], float(v), physicsClientId=pybullet_client)
-            for li, name in enumerate(model.link_names[1:], start=1):
-                st = p.getLinkState(body, link_index[name], computeForwardKinematics=True, physicsClientId=pybullet_client)
-                frame_pos = np.array(st[4])
-                frame_rot = np.array(p.getMatrixFromQuaternion(st[5])).reshape(3, 3)
-                worst = max(worst, np.abs(frame_pos - ours[b, li, :3, 3]).max())
-                assert np.abs(frame_rot - ours[b, li, :3, :3]).max() < 1e-5, name
-            base_pos, _ = p.getBasePositionAndOrientation(body, physicsClientId=pybullet_client)
-            assert np.allclose(base_pos, ours[b, 0, :3, 3], atol=1e-9)
-        assert worst < 1e-5, f"largest link position difference {worst:.3g} m"
-    finally:
-        p.removeBody(body, physicsClientId=pybullet_client)
+
+def test_fk_check_detects_a_wrong_joint_origin(tmp_path):
+    """The check is not vacuous: an exported URDF with one joint moved by 1 mm fails it."""
+    model = HandModel.load("allegro", F64)
+    urdf = export_tree_urdf(model.tree, tmp_path, model.name)
+    text = urdf.read_text()
+    i = text.index('<joint name="joint_2.0"')
+    j = text.index("<origin xyz=\"", i) + len("<origin xyz=\"")
+    k = text.index(" ", j)
+    urdf.write_text(text[:j] + repr(float(text[j:k]) + 0.001) + text[k:])
+    agree = fk_against_pybullet(model, n=5, urdf=urdf)
+    assert 0.0009 < agree.max_position < 0.0011
 
 
 @pytest.mark.parametrize("hand", all_hand_params())

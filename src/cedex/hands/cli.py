@@ -1,4 +1,4 @@
-"""``cedex hands list | show | check | export-urdf``."""
+"""``cedex hands list | show | check | export-urdf | primitivize | onboard``."""
 
 from __future__ import annotations
 
@@ -33,6 +33,15 @@ def register(sub) -> None:
     q.add_argument("out", help="output spec file")
     q.add_argument("--name", help="name of the new hand (default: the spec's)")
     q.set_defaults(func=_primitivize)
+
+    q = hs.add_parser("onboard", help="derive a commented hand spec (and its validation report) from a URDF or MJCF")
+    q.add_argument("model", help="URDF (.urdf) or MJCF (.xml) file of the hand")
+    q.add_argument("--out", required=True, help="spec file to write (the report goes beside it: SPEC.report.md)")
+    q.add_argument("--wrist-link", help="the palm link (default: the first link with two or more moving chains)")
+    q.add_argument("--thumb", help="a link or joint of the thumb's chain (default: the chain that opposes the others)")
+    q.add_argument("--name", help="hand name (default: from the model file name)")
+    q.add_argument("--no-report", action="store_true", help="write the spec only")
+    q.set_defaults(func=_onboard)
 
 
 def _list(args) -> int:
@@ -114,4 +123,23 @@ def _primitivize(args) -> int:
     for k, v in fits.items():
         print(f"{k:<40} IoU {v:.3f}")
     print(args.out)
+    return 0
+
+
+def _onboard(args) -> int:
+    from ..errors import CedexError
+    from .onboard import onboard
+    from .onboard_spec import write_spec
+
+    try:
+        ob = onboard(args.model, wrist_link=args.wrist_link, thumb=args.thumb)
+        out = write_spec(ob, args.out, args.name)
+    except CedexError as e:
+        print(f"{args.model}: cannot onboard\n  {e}", file=sys.stderr)
+        return 1
+    print(out)
+    if not args.no_report:
+        from .onboard_report import write_report
+
+        print(write_report(out))
     return 0

@@ -603,7 +603,7 @@ def onboard(path: str | Path, wrist_link: str | None = None, thumb: str | None =
         if wrist_link is None else f"given (--wrist-link {wrist_link})",
         "thumb": thumb_how,
         "order": order_how,
-        "approach": "outward normal of the palm box's face in front of which the closed fingertips gather",
+        "approach": "outward normal of the palm box's face in front of which the half-closed fingertips gather",
         "to_palm": ", ".join(n for u in to_palm for n in u.links) or "none",
     }
     return Onboarding(file, tree, palm, chains, ti, order, rest, closing, approach, centre, parts, notes)
