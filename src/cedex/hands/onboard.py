@@ -344,9 +344,16 @@ def joint_closing(tree: KinematicTree, chains: list[Chain], tips, rest: dict[str
             axis[n] = frames[j.child][:3, :3] @ (j.axis / np.linalg.norm(j.axis))
         fastest = max((np.linalg.norm(v) for v in vel.values()), default=0.0)
         base = (frames[by[c.joints[0]].parent] @ by[c.joints[0]].origin)[:3, 3]
-        side = np.cross(approach, t0[ci] - base)
-        side = side / max(np.linalg.norm(side), 1e-12)
         to_target = (target - t0[ci]) / max(np.linalg.norm(target - t0[ci]), 1e-12)
+        # the finger's flexion plane holds the approach and the finger; a finger along the
+        # approach (an opposed gripper's) flexes toward the thumb instead
+        along = t0[ci] - base
+        along = along - (along @ approach) * approach
+        if np.linalg.norm(along) < 0.3 * np.linalg.norm(t0[ci] - base):
+            along = t0[thumb] - t0[ci]
+            along = along - (along @ approach) * approach
+        side = np.cross(approach, along)
+        side = side / max(np.linalg.norm(side), 1e-12)
         flex = []
         for n in names:
             speed = float(np.linalg.norm(vel[n]))
