@@ -11,7 +11,7 @@ pose, so a person only checks and edits the result.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -20,12 +20,7 @@ from ..errors import SpecError
 from .geometry import geometry_mesh
 from .tree import KinematicTree, joint_motion
 
-# A body whose shape points lie this much inside the palm's box (at rest) belongs to the palm.
-PALM_INSIDE_FRACTION = 0.5
-PALM_BOX_MARGIN = 0.002  # m
-# A joint is a closing joint when the tip's motion points toward the grasp point by at least
-# this cosine; a sideways motion (abduction, spread) is held by the controller.
-CLOSING_COSINE = 0.35
+PALM_BOX_MARGIN = 0.002  # m: a base phalanx within this of the palm's box belongs to the palm
 GRASP_DEPTH = 0.06  # m in front of the palm centre: the point closing moves the tips toward
 
 
@@ -108,7 +103,6 @@ class Chain:
     """One finger: its phalanges from the palm outward and the joints that move them."""
 
     phalanges: list[Phalanx]
-    palm_links: list[str] = field(default_factory=list)  # base bodies inside the palm
 
     @property
     def joints(self) -> list[str]:
