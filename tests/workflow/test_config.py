@@ -153,3 +153,20 @@ def test_paper_tables_target_dry_run(tmp_path):
         assert flag in runs
     assert "--tables-only" in out
     assert "paper_runs" not in job_counts(snakemake(wd, "-n", "all").stdout)
+
+
+def test_a_hand_given_as_a_urdf_is_onboarded_by_a_rule(tmp_path):
+    """`hands: {name: model.urdf}`: one onboard_hand job, whose spec every job of the hand reads."""
+    model = REPO / "tests" / "hands" / "onboard_models" / "five_finger_mimic.urdf"
+    wd = _tiny(tmp_path, hands={"barrett": None, "fivefinger": str(model)})
+    out = snakemake(wd, "-n", "-p", "all").stdout
+    jobs = job_counts(out)
+    assert jobs["onboard_hand"] == 1
+    assert sum(n for r, n in jobs.items() if r.startswith("optimize_fivefinger")) == 2
+    assert "cedex hands onboard" in out and "results/hands/fivefinger/fivefinger.yaml" in out
+    assert "--hand results/hands/fivefinger/fivefinger.yaml" in out
+
+
+def test_a_missing_hand_model_is_an_error(tmp_path):
+    out = _failing_dry_run(_tiny(tmp_path, hands={"barrett": None, "ghost": "models/ghost.urdf"}))
+    assert "ghost" in out and "models/ghost.urdf" in out, out[-3000:]

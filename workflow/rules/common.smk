@@ -39,7 +39,7 @@ OBJECT_LIST = config["objects"]
 OBJECTS = {e.object_id: e for e in _read_objects(OBJECT_LIST)}
 OBJECT_IDS = sorted(OBJECTS)
 TRAIN_OBJECTS = [o for o in OBJECT_IDS if OBJECTS[o].split == "train"]
-HANDS = list(config["hands"])
+HANDS = list(config["hands"])  # a list of names, or a mapping name -> spec or model file (or null)
 if len(set(HANDS)) != len(HANDS):
     raise WorkflowError(f"config 'hands': each hand once, got {HANDS}")
 RESULTS = config.get("results", "results")
@@ -125,14 +125,33 @@ def stats_summary_files():
 
 
 # ---------------------------------------------------------------------------- hands
+# A hand is a built-in name, or a name given a file in config 'hand_specs' or in the mapping form
+# of 'hands': a spec (.yaml), or a URDF/MJCF model that the rule onboard_hand turns into a spec
+# (results/hands/{hand}/{hand}.yaml, with its report) before any job uses it.
+MODEL_SUFFIXES = (".urdf", ".xml", ".mjcf")
+HAND_SOURCES = {
+    **config.get("hand_specs", {}),
+    **({h: s for h, s in config["hands"].items() if s} if isinstance(config["hands"], dict) else {}),
+}
+ONBOARDED = {h: s for h, s in HAND_SOURCES.items() if h in HANDS and Path(s).suffix.lower() in MODEL_SUFFIXES}
+
+
+def onboarded_spec(hand):
+    return f"{RESULTS}/hands/{hand}/{hand}.yaml"
+
+
 def hand_arg(hand):
-    """What the CLIs get as --hand: the built-in name, or the spec file config['hand_specs'] names."""
-    return str(config.get("hand_specs", {}).get(hand, hand))
+    """What the CLIs get as --hand: the built-in name, or the spec file the config names (or onboards)."""
+    return onboarded_spec(hand) if hand in ONBOARDED else str(HAND_SOURCES.get(hand, hand))
 
 
 def hand_spec_path(hand):
     from cedex.hands.registry import resolve_spec_path
 
+    if hand in ONBOARDED:
+        if not Path(ONBOARDED[hand]).exists():
+            raise WorkflowError(f"config 'hands': {hand}: expected an existing model file, got {ONBOARDED[hand]}")
+        return onboarded_spec(hand)
     try:
         return str(resolve_spec_path(hand_arg(hand)))
     except CedexError as e:
@@ -143,7 +162,7 @@ HAND_SPECS = {h: hand_spec_path(h) for h in HANDS}
 
 
 def hand_spec_input(wildcards):
-    """The spec file of a hand: a built-in name or a path given in config['hand_specs']."""
+    """The spec file of a hand: built in, given in the config, or onboarded from a model."""
     return HAND_SPECS[wildcards.hand]
 
 

@@ -1,4 +1,25 @@
-# Hand models: the URDF the simulator uses, exported from each hand spec.
+# Hand models: the URDF the simulator uses, exported from each hand spec; and the spec (with its
+# validation report) of each hand the config gives as a URDF or MJCF model.
+
+
+rule onboard_hand:
+    input:
+        model=lambda wildcards: ONBOARDED[wildcards.hand],
+    output:
+        spec=f"{RESULTS}/hands/{{hand}}/{{hand}}.yaml",
+        report=f"{RESULTS}/hands/{{hand}}/{{hand}}.report.md",
+        parts=f"{RESULTS}/hands/{{hand}}/{{hand}}.parts.png",
+    log:
+        "logs/onboard_hand/{hand}.log",
+    benchmark:
+        "benchmarks/onboard_hand/{hand}.tsv"
+    wildcard_constraints:
+        hand="|".join(ONBOARDED) or "(?!)",
+    localrule: True
+    conda:
+        "../envs/cedex.yaml"
+    shell:
+        "cedex hands onboard {input.model} --out {output.spec} --name {wildcards.hand} > {log} 2>&1"
 
 
 rule export_hand:

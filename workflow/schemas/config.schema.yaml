@@ -47,15 +47,22 @@ properties:
     type: string
     description: object list TSV (object_id, path, unit, split)
   hands:
-    type: array
-    minItems: 1
-    uniqueItems: true
-    items: {type: string, pattern: "^[a-z0-9_]+$"}
-    description: built-in hand names, or names given a spec file under hand_specs
+    description: >-
+      built-in hand names (or names given a file under hand_specs); or a mapping name -> null (built in),
+      a spec file, or a URDF/MJCF model (.urdf, .xml, .mjcf) that the workflow onboards
+    oneOf:
+      - type: array
+        minItems: 1
+        uniqueItems: true
+        items: {type: string, pattern: "^[a-z0-9_]+$"}
+      - type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[a-z0-9_]+$"}
+        additionalProperties: {type: ["string", "null"]}
   hand_specs:
     type: object
     additionalProperties: {type: string}
-    description: "hand name -> spec file, for hands that are not built in"
+    description: "hand name -> spec file, or a URDF/MJCF model to onboard, for hands that are not built in"
   shard_size:
     $ref: "#/$defs/posint"
     default: 8
