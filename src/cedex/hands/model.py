@@ -206,8 +206,8 @@ class HandModel:
         return keep
 
     def _keypoint_pairs(self) -> torch.Tensor:
-        """Keypoint pairs on links that may collide: not the same link, not neighbours in
-        the tree, not declared in ``self_collision.ignore_pairs``.
+        """Keypoint pairs on links that may collide: not the same link or rigid body, not
+        neighbours in the tree, not declared in ``self_collision.ignore_pairs``.
 
         Links without collision shapes (the pivot links of two-axis joints, tip
         frames) are looked through: two shaped links whose path in the tree passes
@@ -240,6 +240,10 @@ class HandModel:
                 gp = shaped_parent(p)
                 if gp is not None:
                     skip.add(frozenset((a, gp)))
+        # links of one rigid body (joined by fixed joints: collision helpers, pads) never collide
+        for members in rigid_body_groups(self.tree).values():
+            shaped_links = [n for n in members if n in shaped]
+            skip.update(frozenset((a, b)) for k, a in enumerate(shaped_links) for b in shaped_links[k + 1:])
         for a, b in self.spec.ignore_pairs:
             skip.add(frozenset((a, b)))
         names = self.link_names
@@ -493,6 +497,18 @@ class HandModel:
             "keypoints": int(self.keypoints_local.shape[0]),
             "controller": {"open": self.spec.controller_open, "close": self.spec.controller_close},
         }
+
+
+def rigid_body_groups(tree: KinematicTree) -> dict[str, list[str]]:
+    """Rigid bodies: the top link of each -> its links (joined to it by fixed joints), in tree order."""
+    by_child = tree.joint_by_child()
+    top: dict[str, str] = {}
+    groups: dict[str, list[str]] = {}
+    for n in tree.descendants(tree.root()):
+        j = by_child.get(n)
+        top[n] = top[j.parent] if j is not None and not j.movable else n
+        groups.setdefault(top[n], []).append(n)
+    return groups
 
 
 def _exact_chain_constants(chain, tree: KinematicTree, joint_names: list[str], ta: TensorArgs) -> None:

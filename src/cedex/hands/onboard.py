@@ -50,12 +50,9 @@ def load_model(path: str | Path) -> KinematicTree:
 
 def rigid_bodies(tree: KinematicTree) -> dict[str, str]:
     """Each link -> the top link of its rigid body (links joined by fixed joints are one body)."""
-    by_child = tree.joint_by_child()
-    out: dict[str, str] = {}
-    for n in tree.descendants(tree.root()):
-        j = by_child.get(n)
-        out[n] = out[j.parent] if j is not None and not j.movable else n
-    return out
+    from .model import rigid_body_groups
+
+    return {n: top for top, links in rigid_body_groups(tree).items() for n in links}
 
 
 def body_links(tree: KinematicTree, bodies: dict[str, str], top: str) -> list[str]:

@@ -1,0 +1,57 @@
+"""Links joined by fixed joints are one rigid body: never paired for self-collision."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from cedex.hands.model import HandModel, rigid_body_groups
+from cedex.hands.spec import HandSpec
+
+
+def _box(size, xyz):
+    return {"box": {"size": size}, "origin": {"xyz": xyz}}
+
+
+SPEC = {
+    "name": "helpers",
+    "model": {"builtin": {
+        "links": [
+            {"name": "palm", "collision": [_box([0.08, 0.02, 0.06], [0, 0, -0.03])]},
+            # two collision helpers fixed to the palm, overlapping each other (like LEAP's *_collision_link_N)
+            {"name": "helper_a", "collision": [_box([0.03, 0.02, 0.03], [0, 0, 0])]},
+            {"name": "helper_b", "collision": [_box([0.03, 0.02, 0.03], [0.01, 0, 0])]},
+            {"name": "finger", "collision": [{"capsule": {"radius": 0.008, "length": 0.04}, "origin": {"xyz": [0, 0, 0.02]}}]},
+            {"name": "tip", "collision": [{"sphere": {"radius": 0.009}}]},
+        ],
+        "joints": [
+            {"name": "fix_a", "type": "fixed", "parent": "palm", "child": "helper_a", "origin": {"xyz": [-0.02, 0, -0.02]}},
+            {"name": "fix_b", "type": "fixed", "parent": "palm", "child": "helper_b", "origin": {"xyz": [-0.02, 0, -0.03]}},
+            {"name": "flex", "type": "revolute", "parent": "palm", "child": "finger", "origin": {"xyz": [0.03, 0, 0]},
+             "axis": [0, 1, 0], "limit": [-2.5, 2.5]},
+            {"name": "fix_tip", "type": "fixed", "parent": "finger", "child": "tip", "origin": {"xyz": [0, 0, 0.045]}},
+        ],
+    }},
+    "wrist_link": "palm",
+    "palm": {"center": [0, 0.01, -0.03], "approach": [0, 1, 0]},
+    "parts": [{"name": "palm", "links": ["palm", "helper_a", "helper_b"], "human": ["palm"]},
+              {"name": "finger", "links": ["finger", "tip"], "human": ["index_distal"]}],
+}
+
+
+def _link_pairs(model):
+    kp = model.keypoint_pairs.numpy()
+    names = model.link_names
+    return {frozenset((names[model.keypoint_link[i]], names[model.keypoint_link[j]])) for i, j in kp}
+
+
+def test_rigid_bodies_group_fixed_children():
+    model = HandModel(HandSpec.from_dict(SPEC, Path("helpers.yaml").resolve()))
+    assert rigid_body_groups(model.tree) == {"palm": ["palm", "helper_a", "helper_b"], "finger": ["finger", "tip"]}
+
+
+def test_fixed_siblings_are_not_paired_but_bodies_are():
+    model = HandModel(HandSpec.from_dict(SPEC, Path("helpers.yaml").resolve()))
+    pairs = _link_pairs(model)
+    assert frozenset(("helper_a", "helper_b")) not in pairs  # one body: they always overlap
+    # the fingertip swings down to the helpers (a real collision): it stays paired with them
+    assert frozenset(("tip", "helper_a")) in pairs and frozenset(("tip", "helper_b")) in pairs
