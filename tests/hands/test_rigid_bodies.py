@@ -55,3 +55,23 @@ def test_fixed_siblings_are_not_paired_but_bodies_are():
     assert frozenset(("helper_a", "helper_b")) not in pairs  # one body: they always overlap
     # the fingertip swings down to the helpers (a real collision): it stays paired with them
     assert frozenset(("tip", "helper_a")) in pairs and frozenset(("tip", "helper_b")) in pairs
+
+
+def test_a_part_takes_the_fixed_children_of_its_links():
+    """The palm part names only `palm`: the helpers fixed to it are palm too, surface points included."""
+    spec = dict(SPEC, parts=[{"name": "palm", "links": ["palm"], "human": ["palm"]},
+                             {"name": "finger", "links": ["finger"], "human": ["index_distal"]}])
+    short = HandModel(HandSpec.from_dict(spec, Path("short.yaml").resolve()))
+    full = HandModel(HandSpec.from_dict(SPEC, Path("full.yaml").resolve()))
+    assert short.link_part.tolist() == full.link_part.tolist()
+    assert short.surface_part.tolist() == full.surface_part.tolist()
+
+
+def test_a_shaped_link_in_no_part_is_still_an_error():
+    import pytest
+
+    from cedex.errors import SpecError
+
+    spec = dict(SPEC, parts=[{"name": "palm", "links": ["palm"], "human": ["palm"]}])
+    with pytest.raises(SpecError, match="link 'finger' is in none"):
+        HandSpec.from_dict(spec, Path("bad.yaml").resolve()).build_tree()

@@ -126,9 +126,8 @@ class HandModel:
         )
         self.part_names: list[str] = [p.name for p in spec.parts]
         link_part = np.full(len(self.link_names), -1, dtype=np.int64)
-        for bi, p in enumerate(spec.parts):
-            for n in p.links:
-                link_part[self.link_index[n]] = bi
+        for n, bi in spec.link_parts(tree).items():  # a part's links and their fixed children
+            link_part[self.link_index[n]] = bi
         self.link_part = link_part
 
         # ---------------------------------------------------------------- shapes

@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 
 from .geometry import geometry_area
-from .onboard import Onboarding
+from .onboard import Onboarding, rigid_bodies
 
 TARGET_SURFACE_POINTS = 2500  # the built-in hands have 2000-3000
 INIT_CLOSING_FRACTION = 0.25  # closing joints start within this fraction of their range from neutral
@@ -36,13 +36,13 @@ def _num(x: float, nd: int = 6) -> float:
     return round(float(x), nd) + 0.0
 
 
-def surface_spacing(ob: Onboarding) -> tuple[float, int]:
-    """The spacing (m, a multiple of 0.5 mm) that gives about TARGET_SURFACE_POINTS points, and
-    the count it gives."""
+def surface_spacing(ob: Onboarding, calibrate: float = 1.0) -> float:
+    """The spacing (m, a multiple of 0.5 mm, 3-15 mm) for about TARGET_SURFACE_POINTS points:
+    from the shapes' area, times ``calibrate`` (sqrt of points kept / points sampled, measured
+    on the model: faces hidden inside a link's other shapes are dropped)."""
     area = sum(geometry_area(g) for link in ob.tree.links.values() for g in link.collision)
-    s = math.sqrt(area / TARGET_SURFACE_POINTS)
-    s = min(0.012, max(0.003, round(s * 2000) / 2000))
-    return s, int(round(area / s**2))
+    s = math.sqrt(area / TARGET_SURFACE_POINTS) * calibrate
+    return min(0.015, max(0.003, round(s * 2000) / 2000))
 
 
 def init_range(lo: float, hi: float, neutral: float, closing: int) -> tuple[float, float]:
@@ -63,14 +63,16 @@ def spec_name(path: Path) -> str:
     return re.sub(r"[^a-z0-9_]+", "_", path.stem.lower()).strip("_") or "hand"
 
 
-def spec_text(ob: Onboarding, out: Path, name: str | None = None, ignore_pairs=(), pair_note: str = "") -> str:
-    """The spec file's text; ``out`` is where it will be written (the model path is relative to it)."""
+def spec_text(ob: Onboarding, out: Path, name: str | None = None, ignore_pairs=(), spacing: float | None = None,
+              points: int | None = None) -> str:
+    """The spec file's text; ``out`` is where it will be written (the model path is relative to it);
+    ``points``: the surface point count ``spacing`` gives (measured)."""
     name = name or spec_name(ob.model)
     tree = ob.tree
     by = {j.name: j for j in tree.joints}
     rel = os.path.relpath(ob.model, out.resolve().parent)
     kind = "urdf" if ob.model.suffix.lower() == ".urdf" else "mjcf"
-    spacing, npts = surface_spacing(ob)
+    spacing = spacing or surface_spacing(ob)
     mesh = sum(g.kind == "mesh" for l in tree.links.values() for g in l.collision)
     prim = sum(g.kind != "mesh" for l in tree.links.values() for g in l.collision)
     actuated = [j.name for j in tree.joints if j.movable and j.mimic is None]
@@ -105,18 +107,20 @@ def spec_text(ob: Onboarding, out: Path, name: str | None = None, ignore_pairs=(
     add("palm:")
     add(f"  center: {_flow([_num(x) for x in ob.centre])}   # centre of the palm box's face the approach leaves")
     add(f"  approach: {_flow([_num(x) for x in ob.approach])}   # {ob.notes['approach']}")
-    add("parts:")
+    tops = rigid_bodies(tree)
+    add("parts:   # each link named takes the links fixed to it (its rigid body)")
     for p in ob.parts:
-        add(f"  - {_flow({'name': p.name, 'links': list(p.links), 'human': list(p.human)})}")
+        links = [n for n in p.links if tops[n] == n]
+        add(f"  - {_flow({'name': p.name, 'links': links, 'human': list(p.human)})}")
     add("surface:")
-    add(f"  spacing: {spacing:g}   # area / spacing^2 = {npts} points (aimed at ~{TARGET_SURFACE_POINTS}; "
-        "faces hidden inside a link's other shapes are dropped; the default is 0.006)")
+    add(f"  spacing: {spacing:g}   # {f'about {points} surface points' if points else 'surface points'} "
+        f"(aimed at ~{TARGET_SURFACE_POINTS}; the default 0.006 is not scaled to the hand)")
     add(f"  min_points_per_link: {DEFAULTS['min_points_per_link']}")
     add(f"  mesh_sdf_resolution: {DEFAULTS['mesh_sdf_resolution']}")
     add("self_collision:")
     add(f"  keypoint_spacing: {DEFAULTS['keypoint_spacing']}")
     if ignore_pairs:
-        add(f"  # {pair_note}" if pair_note else "  # pairs that overlap at every pose tried: by construction, not collisions")
+        add("  # pairs whose spheres overlap at every pose tried (neutral, limits, mid, 64 random): by construction")
         add("  ignore_pairs:")
         for a, b in ignore_pairs:
             add(f"    - {_flow([a, b])}")
@@ -145,16 +149,12 @@ def chain_text(ob: Onboarding, i: int) -> str:
     return f"{c.joints[0]}..{c.links[-1]}"
 
 
-def always_overlapping_pairs(spec_path: Path, n_random: int = 64) -> list[tuple[str, str]]:
+def always_overlapping_pairs(model, n_random: int = 64) -> list[tuple[str, str]]:
     """Link pairs whose self-collision spheres overlap at the neutral pose, both limits, the
     mid-range and ``n_random`` seeded random poses: a construction overlap (a phalanx's base in
     the palm's pocket), not a collision."""
     import torch
 
-    from .model import HandModel
-    from .spec import HandSpec
-
-    model = HandModel(HandSpec.from_yaml(spec_path))
     lo, hi = model.lower.double(), model.upper.double()
     g = torch.Generator().manual_seed(0)
     u = torch.cat([torch.zeros(1, model.dof), torch.ones(1, model.dof), torch.full((1, model.dof), 0.5),
@@ -189,11 +189,20 @@ def overlapping_link_pairs(model, q) -> list[set[tuple[str, str]]]:
 
 
 def write_spec(ob: Onboarding, out: str | Path, name: str | None = None) -> Path:
-    """Write the spec, then once more with the pairs that overlap at every pose ignored."""
+    """Write the spec, load it, then write it again with the surface spacing calibrated to the
+    points the model keeps and the pairs that overlap at every pose ignored."""
+    from .model import HandModel
+    from .spec import HandSpec
+
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(spec_text(ob, out, name))
-    pairs = always_overlapping_pairs(out)
-    if pairs:
-        out.write_text(spec_text(ob, out, name, pairs))
+    first = surface_spacing(ob)
+    out.write_text(spec_text(ob, out, name, spacing=first))
+    model = HandModel(HandSpec.from_yaml(out))
+    pairs = always_overlapping_pairs(model)
+    kept = model.surface.count
+    spacing = surface_spacing(ob, math.sqrt(kept / max(1, round(sum(
+        geometry_area(g) for link in ob.tree.links.values() for g in link.collision) / first**2))))
+    points = round(kept * (first / spacing) ** 2)
+    out.write_text(spec_text(ob, out, name, pairs, spacing, points))
     return out

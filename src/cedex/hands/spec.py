@@ -266,10 +266,13 @@ class HandSpec:
                         self.file, f"parts[{i}].human[{k}]", f"a human part merged into one robot part only (also '{human_owner[h]}')", h
                     )
                 human_owner[h] = p.name
+        owner = {n: self.parts[i].name for n, i in self.link_parts(tree).items()}
         for n, link in tree.links.items():
             if link.collision and n not in owner:
                 raise SpecError(
-                    self.file, "parts", f"every link with collision geometry in some part (link '{n}' is in none)", None
+                    self.file, "parts",
+                    f"every link with collision geometry in some part, itself or through a fixed parent (link '{n}' is in none)",
+                    None,
                 )
         movable = {j.name for j in tree.joints if j.movable}
         for n in list(self.joint_limits) + list(self.closing_direction) + list(self.init_joint_range):
@@ -283,6 +286,17 @@ class HandSpec:
             for n in pair:
                 if n not in links:
                     raise SpecError(self.file, f"self_collision.ignore_pairs[{i}]", "links of the model", n)
+
+    def link_parts(self, tree: KinematicTree) -> dict[str, int]:
+        """Each link -> the index of its part: the part that names it, else the part of the
+        nearest ancestor it is fixed to (a part takes the fixed children of its links)."""
+        out = {n: i for i, p in enumerate(self.parts) for n in p.links}
+        by_child = tree.joint_by_child()
+        for n in tree.descendants(tree.root()):
+            j = by_child.get(n)
+            if n not in out and j is not None and not j.movable and j.parent in out:
+                out[n] = out[j.parent]
+        return out
 
     def human_to_robot(self) -> dict[str, str | None]:
         """Each of the 16 human parts -> the robot part it merges into (None: dropped)."""
