@@ -262,3 +262,15 @@ def test_an_mjcf_hand_onboards(tmp_path):
     assert got["index"] == ("right",)
     assert {n: s for n, (s, _) in ob.closing.items()} == {"left_hinge": 1, "right_hinge": 1}
     assert np.allclose(ob.approach, [0, 0, 1])
+
+
+@pytest.mark.parametrize("hand, joint, lo, hi", [("allegro", "joint_12.0", 0.8, 1.396), ("shadow", "THJ4", 0.6, 1.31)])
+def test_the_thumb_starts_opposed(hand, joint, lo, hi, tmp_path):
+    """The thumb's base joint starts half to fully opposed, like the hand-written init ranges
+    (allegro joint_12.0 [1.0, 1.396], shadow THJ4 [0.8, 1.2]), not at its neutral value."""
+    urdf = export_tree_urdf(load_spec(hand).build_tree(), tmp_path, hand)
+    ob = onboard(urdf)
+    assert ob.opposition[0] == joint
+    out = write_spec(ob, tmp_path / f"{hand}.yaml")
+    got = yaml.safe_load(out.read_text())["init"]["joint_range"][joint]
+    assert lo <= got[0] < got[1] <= hi + 1e-9

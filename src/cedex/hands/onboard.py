@@ -207,7 +207,8 @@ def actuated_joints(tree: KinematicTree) -> list[str]:
 
 def rest_pose(tree: KinematicTree) -> dict[str, float]:
     """The neutral pose: every actuated joint at 0, or at the limit nearer to 0."""
-    return {j.name: float(np.clip(0.0, j.lower, j.upper)) for j in tree.joints if j.movable and j.mimic is None}
+    by = {j.name: j for j in tree.joints}
+    return {n: float(np.clip(0.0, by[n].lower, by[n].upper)) for n in actuated_joints(tree)}
 
 
 def _unit_frame_points(tree: KinematicTree, frames0: dict[str, np.ndarray], unit: Phalanx) -> np.ndarray:
@@ -534,6 +535,7 @@ class Onboarding:
     centre: np.ndarray
     parts: list[OnboardPart]
     notes: dict[str, str]
+    opposition: tuple[str, float] | None = None  # the thumb's base joint and its most opposed value
 
 
 def onboard(path: str | Path, wrist_link: str | None = None, thumb: str | None = None) -> Onboarding:
@@ -604,4 +606,27 @@ def onboard(path: str | Path, wrist_link: str | None = None, thumb: str | None =
         "approach": "outward normal of the palm box's face in front of which the half-closed fingertips gather",
         "to_palm": ", ".join(n for u in to_palm for n in u.links) or "none",
     }
-    return Onboarding(file, tree, palm, chains, ti, order, rest, closing, approach, centre, parts, notes)
+    opposition = thumb_opposition(tree, chains[ti], rest, closing, centre + GRASP_DEPTH * approach)
+    return Onboarding(file, tree, palm, chains, ti, order, rest, closing, approach, centre, parts, notes, opposition)
+
+
+def thumb_opposition(tree: KinematicTree, thumb: Chain, rest: dict[str, float], closing, target: np.ndarray,
+                     samples: int = 201) -> tuple[str, float] | None:
+    """The thumb's base joint and the value of it (the rest at neutral) that brings the thumb's
+    tip nearest the grasp point: the opposed thumb. Only for a thumb with three or more closing
+    joints (a base rotation and flexion); None otherwise or where neutral is already the best."""
+    names = [n for n in thumb.joints if n in rest and closing[n][0] != 0]
+    if len(names) < 3:
+        return None
+    j = {jj.name: jj for jj in tree.joints}[names[0]]
+    tips = tip_points(tree, [thumb])
+    best, best_d = rest[j.name], np.inf
+    for v in np.linspace(j.lower, j.upper, samples):
+        q = dict(rest)
+        q[j.name] = float(v)
+        d = float(np.linalg.norm(tips_at(tree, tips, q)[0] - target))
+        if d < best_d - 1e-12:
+            best, best_d = float(v), d
+    if abs(best - rest[j.name]) < 0.05 * (j.upper - j.lower):
+        return None
+    return j.name, best

@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 
 from .geometry import geometry_area
-from .onboard import Onboarding, rigid_bodies
+from .onboard import Onboarding, actuated_joints, rigid_bodies
 
 TARGET_SURFACE_POINTS = 2500  # the built-in hands have 2000-3000
 INIT_CLOSING_FRACTION = 0.25  # closing joints start within this fraction of their range from neutral
@@ -75,7 +75,7 @@ def spec_text(ob: Onboarding, out: Path, name: str | None = None, ignore_pairs=(
     spacing = spacing or surface_spacing(ob)
     mesh = sum(g.kind == "mesh" for l in tree.links.values() for g in l.collision)
     prim = sum(g.kind != "mesh" for l in tree.links.values() for g in l.collision)
-    actuated = [j.name for j in tree.joints if j.movable and j.mimic is None]
+    actuated = actuated_joints(tree)
     L = []
     add = L.append
     add(f"# {name}: onboarded by `cedex hands onboard {ob.model.name}` from the model alone. Check it, then edit.")
@@ -86,7 +86,7 @@ def spec_text(ob: Onboarding, out: Path, name: str | None = None, ignore_pairs=(
     add(f"# Base phalanges kept in the palm (their end or centre lies in the palm's box): {ob.notes['to_palm']}.")
     add(f"# Collision geometry: the model's own ({mesh} mesh shapes, as convex hulls, and {prim} primitives);")
     add("#   `cedex hands primitivize SPEC OUT` replaces the meshes by fitted primitives when they are too slow.")
-    add("# Not decided here: the thumb's opposed start pose, finger coupling the model does not declare,")
+    add("# Not decided here: the thumb's start pose beyond its base joint, finger coupling the model does not declare,")
     add("#   self-collision pairs beyond those that overlap at every pose tried (see the report beside this file).")
     add(f"name: {name}")
     add(f"description: {_flow(f'{tree.name}, onboarded from {ob.model.name}')}")
@@ -140,7 +140,12 @@ def spec_text(ob: Onboarding, out: Path, name: str | None = None, ignore_pairs=(
         f"held: neutral +- {INIT_HELD_FRACTION:.0%}")
     for n in actuated:
         lo, hi = init_range(by[n].lower, by[n].upper, ob.rest[n], ob.closing[n][0])
-        add(f"    {_flow(n)}: {_flow([_num(lo, 4), _num(hi, 4)])}")
+        note = ""
+        if ob.opposition is not None and ob.opposition[0] == n:
+            best = ob.opposition[1]
+            lo, hi = sorted((ob.rest[n] + 0.5 * (best - ob.rest[n]), best))
+            note = f"   # the thumb half to fully opposed: {best:.4g} brings its tip nearest the grasp point"
+        add(f"    {_flow(n)}: {_flow([_num(lo, 4), _num(hi, 4)])}{note}")
     return "\n".join(L) + "\n"
 
 
