@@ -18,7 +18,7 @@ from cedex.hands.registry import load_spec
 from .hand_cases import TEST_SPECS
 
 MODELS = Path(__file__).resolve().parent / "onboard_models"
-ROBOT_BUILTINS = ["allegro", "barrett", "leap", "robotiq3f", "shadow"]
+ROBOT_BUILTINS = ["allegro", "barrett", "human", "leap", "robotiq3f", "shadow"]  # every built-in hand
 
 # Closing directions where the onboarding differs from the hand-written spec, on purpose:
 # the thumb joint that at the neutral pose rolls the thumb about its own axis (it moves the

@@ -313,7 +313,7 @@ def joint_closing(tree: KinematicTree, chains: list[Chain], tips, rest: dict[str
                   approach: np.ndarray, target: np.ndarray) -> dict[str, tuple[int, str]]:
     """Each actuated joint's closing direction (+1 upper, -1 lower, 0 held) and why.
 
-    At the neutral pose: a joint that barely moves its fingertip (under a fifth of the
+    At the neutral pose: a joint that barely moves its fingertip (under a tenth of the
     chain's fastest joint: a roll about the finger's own axis) or, on a finger, moves it
     sideways (across the plane of the approach and the finger: abduction, spread) is held.
     A finger's flexion joint whose axis is parallel to the finger's main flexion axis closes
@@ -349,7 +349,7 @@ def joint_closing(tree: KinematicTree, chains: list[Chain], tips, rest: dict[str
         flex = []
         for n in names:
             speed = float(np.linalg.norm(vel[n]))
-            if speed < 0.2 * fastest or speed < 1e-9:
+            if speed < 0.1 * fastest or speed < 1e-9:
                 out[n] = (0, f"held: moves the fingertip little at rest ({speed / max(fastest, 1e-12):.2f} of the chain's fastest joint)")
             elif ci != thumb and abs(float(vel[n] @ side)) / speed > 0.7:
                 out[n] = (0, f"held: moves the fingertip sideways (cosine {abs(float(vel[n] @ side)) / speed:.2f} across the finger)")
