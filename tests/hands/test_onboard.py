@@ -274,3 +274,7 @@ def test_the_thumb_starts_opposed(hand, joint, lo, hi, tmp_path):
     out = write_spec(ob, tmp_path / f"{hand}.yaml")
     got = yaml.safe_load(out.read_text())["init"]["joint_range"][joint]
     assert lo <= got[0] < got[1] <= hi + 1e-9
+
+
+def test_a_thumb_that_only_flexes_gets_no_opposition_start():
+    assert onboard(MODELS / "three_finger_turret.urdf").opposition is None  # finger A's axes are parallel

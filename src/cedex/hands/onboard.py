@@ -614,11 +614,17 @@ def thumb_opposition(tree: KinematicTree, thumb: Chain, rest: dict[str, float], 
                      samples: int = 201) -> tuple[str, float] | None:
     """The thumb's base joint and the value of it (the rest at neutral) that brings the thumb's
     tip nearest the grasp point: the opposed thumb. Only for a thumb with three or more closing
-    joints (a base rotation and flexion); None otherwise or where neutral is already the best."""
+    joints whose base joint turns about an axis that some other one does not share (a rotation
+    into opposition, not one more flexion); None otherwise or where neutral is already the best."""
     names = [n for n in thumb.joints if n in rest and closing[n][0] != 0]
     if len(names) < 3:
         return None
-    j = {jj.name: jj for jj in tree.joints}[names[0]]
+    by = {jj.name: jj for jj in tree.joints}
+    frames = link_frames(tree, rest)
+    axes = [frames[by[n].child][:3, :3] @ (by[n].axis / np.linalg.norm(by[n].axis)) for n in names]
+    if min(abs(float(axes[0] @ a)) for a in axes[1:]) > 0.7:
+        return None
+    j = by[names[0]]
     tips = tip_points(tree, [thumb])
     best, best_d = rest[j.name], np.inf
     for v in np.linspace(j.lower, j.upper, samples):
