@@ -4,7 +4,7 @@ each other, and a box is built to fit exactly between them.
 For a hand and two distal parts (thumb and index), random configurations of the
 two fingers are kept when the closest pair of surface points of the two parts
 faces each other (both outward normals along the line joining them, at a
-distance inside the wanted range). Among those, the one whose pads the grasp
+distance inside the wanted range). Among those (the 400 of lowest cost), the one whose pads the grasp
 controller moves most symmetrically toward each other, with the least sliding
 across the pads, and that leaves the rest of the hand clear of the box (every
 other part ``clearance`` away, by the exact part SDFs), becomes the grasp. The box's x axis is the pad-to-pad line and its x extent the pad
@@ -68,8 +68,18 @@ def box_surface(half: torch.Tensor, per_axis: int = 24) -> torch.Tensor:
 
 def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000, gap=(0.025, 0.045),
                side: float = 0.02, seed: int = 0, clearance: float = 0.002,
-               accept: Callable[[Pinch], bool] | None = None) -> Pinch:
-    """The best geometric pinch (see the module) that ``accept`` (when given) takes too."""
+               accept: Callable[[Pinch], bool] | None = None, tries: int = 8) -> Pinch:
+    """The best geometric pinch (see the module) that ``accept`` (when given) takes too, from the
+    first of ``tries`` seeded searches (seed, seed + 1, ...) that has one."""
+    for s in range(seed, seed + tries):
+        try:
+            return _search(hand, parts, n, gap, side, s, clearance, accept)
+        except RuntimeError as e:
+            last = e
+    raise RuntimeError(f"{last} in {tries} searches of {n} configurations")
+
+
+def _search(hand, parts, n, gap, side, seed, clearance, accept) -> Pinch:
     model = HandModel.load(hand, F64)
     pa, pb = (model.part_names.index(p) for p in parts)
     links = {model.link_index[l] for p in parts for l in model.spec.parts[model.part_names.index(p)].links}
@@ -124,7 +134,7 @@ def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000,
     lateral = (ma - sa[:, None] * uu).norm(dim=-1) + (mb + sb[:, None] * uu).norm(dim=-1)
     cost = (sa - sb).abs() + lateral
     cost = torch.where((sa > 1e-3) & (sb > 1e-3), cost, torch.full_like(cost, float("inf")))
-    for j in torch.argsort(cost)[:50].tolist():
+    for j in torch.argsort(cost)[:400].tolist():
         if not torch.isfinite(cost[j]):
             break
         k = int(idx[j])
@@ -138,10 +148,10 @@ def find_pinch(hand: str, parts=("thumb_distal", "index_distal"), n: int = 3000,
         sp, _ = model.surface_points(pose_k)
         pen = float((-box_sdf(sp[0], half)).clamp_min(0).max())
         # with the exact collision shapes (not the sampled points): the two pads touch the box
-        # (within 1 mm, either way) and every other part stays `clearance` away from it, so the
+        # (within 2 mm, either way) and every other part stays `clearance` away from it, so the
         # pinch does not depend on where the hand's surface points happen to be sampled
-        part_gap = model.part_sdf(pose_k, box_surface(half)[None])[0].amin(0)  # (Bp,)
-        pads_touch = bool((part_gap[[pa, pb]].abs() < 1e-3).all())
+        part_gap = model.part_sdf(pose_k, box_surface(half, 48)[None])[0].amin(0)  # (Bp,)
+        pads_touch = bool((part_gap[[pa, pb]].abs() < 2e-3).all())
         others = [i for i in range(len(model.part_names)) if i not in (pa, pb)]
         clear = bool((part_gap[others] > clearance).all())
         if pen < 5e-4 and pads_touch and clear:
