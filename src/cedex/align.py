@@ -10,7 +10,7 @@ the object point nearest to the ray from M^o along
 
 and part j's points move toward M^i likewise; the merged map is the union of the
 two remapped maps, summed where both land on the same point. Three or more parts
-merge pairwise, in turn (DESIGN.md, "The method").
+merge pairwise, in turn (docs/design.md, "The method").
 
 Shapes: N object points, 16 human parts, Bp robot parts.
 """

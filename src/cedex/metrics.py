@@ -1,6 +1,6 @@
 """Grasp metrics: success rate, diversity, penetration distribution, surface coverage.
 
-Definitions (DESIGN.md "Diversity"; the choices the text leaves open are fixed here):
+Definitions (docs/design.md "Diversity"; the choices the text leaves open are fixed here):
 
 - **Success rate**: successful grasps / all grasps (a fraction in [0, 1]); None for no grasps.
 - **Diversity**: the standard deviation, across the successful grasps of one hand,

@@ -1,4 +1,4 @@
-"""Human-like contact generation: the contact CVAE (DESIGN.md, "The method").
+"""Human-like contact generation: the contact CVAE (docs/design.md, "The method").
 
 Modules, one concept each:
 

@@ -1,4 +1,4 @@
-"""The contact CVAE: p(C^h, P^h | O) = p(P^h | C^h, O) p(C^h | O) (DESIGN.md, "The method").
+"""The contact CVAE: p(C^h, P^h | O) = p(P^h | C^h, O) p(C^h | O) (docs/design.md, "The method").
 
 F^o = PointNet++(O) per point. Contact: encoder q(z_c | C^h, O), decoder D_c(z_c, F^o) ->
 C (N,) in [0, 1]. Parts: encoder q(z_p | P^h, C^h, O), decoder D_p(z_p, C^h, F^o) -> logits

@@ -2,7 +2,7 @@
 
 z_c, z_p ~ N(0, I) from a generator seeded by (seed, "contact-sample", object_id), drawn all
 at once before decoding, so a seed gives the same bytes whatever the batch size (on the same
-machine and thread count). The file is DESIGN.md's contract (``contact (K,N)``, ``part
+machine and thread count). The file is docs/design.md's contract (``contact (K,N)``, ``part
 (K,N,16)`` part probabilities, attribute ``part_names``) with provenance attributes.
 """
 

@@ -8,7 +8,7 @@ schema) and the card's structure tables are all built from these lists, and
 
 Config kinds:
 
-- ``grasps`` -- one config per hand, one row per grasp (DESIGN.md's dataset columns,
+- ``grasps`` -- one config per hand, one row per grasp (docs/design.md's dataset columns,
   plus ``grasp_index``, ``init_index``, ``failure_reason`` and one ``energy_{term}``
   column per energy term the optimiser recorded);
 - ``objects`` -- one row per object: its point cloud, normals, scale, centre, source;

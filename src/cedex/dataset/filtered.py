@@ -2,7 +2,7 @@
 
 The file's checks and arrays come from :func:`cedex.io.filtered.read_filtered` (the
 physics test's own reader). This module flattens them into one record with the
-contract's names (DESIGN.md: the grasps file's ``wrist_pos``, ``wrist_quat_wxyz``,
+contract's names (docs/design.md: the grasps file's ``wrist_pos``, ``wrist_quat_wxyz``,
 ``q``, ``energy``, ``energy_terms/*``, ``contact_index``, ``init_index``,
 ``joint_names``, plus ``success``, ``success_strict``, ``displacement_m (G,K)``,
 ``q_after_close``, ``penetration_m``, ``failure_reason``), and adds the optional

@@ -26,7 +26,7 @@ class ObjectRow:
 
 @dataclass(frozen=True)
 class ResultsTree:
-    """Paths inside a results folder (DESIGN.md's stage outputs)."""
+    """Paths inside a results folder (docs/design.md's stage outputs)."""
 
     root: Path
 

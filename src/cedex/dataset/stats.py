@@ -5,7 +5,7 @@ successful grasps, success and strict-success rates, diversity and joint
 diversity of the successful grasps, mean initial penetration, and a histogram of
 each simulated grasp's largest displacement over the force phases.
 
-Diversity (DESIGN.md): the standard deviation, across the successful grasps, of
+Diversity (docs/design.md): the standard deviation, across the successful grasps, of
 each dimension of [wrist xyz (m), wrist Euler XYZ (rad), joints (rad)] in the
 object frame, averaged over the dimensions; joint diversity averages the joint
 dimensions only. The standard deviation is the sample one (ddof = 1, as

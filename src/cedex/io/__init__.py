@@ -1,1 +1,1 @@
-"""File I/O: atomic writes and the HDF5 schemas of DESIGN.md's file contracts."""
+"""File I/O: atomic writes and the HDF5 schemas of docs/design.md's file contracts."""

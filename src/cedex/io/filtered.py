@@ -1,6 +1,6 @@
 """``results/filtered/{hand}/{object}.h5``: the grasps file plus the physics test's results.
 
-Contract (DESIGN.md): every dataset (and attribute) of the grasps file, plus
+Contract (docs/design.md): every dataset (and attribute) of the grasps file, plus
 ``success (G)`` and ``success_strict (G)`` (bool), ``displacement_m (G,K)``
 (K = 6 force phases), ``q_after_close (G,D)``, ``penetration_m (G)`` and
 ``failure_reason (G)`` (UTF-8 strings) — all of the reference profile except

@@ -1,6 +1,6 @@
 """``results/grasps/{hand}/{object}.h5``: the optimised grasps of one hand on one object.
 
-Contract (DESIGN.md): ``wrist_pos (G,3)``, ``wrist_quat_wxyz (G,4)``, ``q (G,D)``,
+Contract (docs/design.md): ``wrist_pos (G,3)``, ``wrist_quat_wxyz (G,4)``, ``q (G,D)``,
 ``energy (G)``, ``energy_terms/{name} (G)``, ``contact_index (G)``, ``init_index (G)``;
 attribute ``joint_names``. Also written: the aligned robot maps
 ``aligned/contact (K,N)`` and ``aligned/part (K,N,Bp)`` (attribute ``part_names``),

@@ -1,4 +1,4 @@
-"""The HDF5 file contracts of DESIGN.md, named in one place.
+"""The HDF5 file contracts of docs/design.md, named in one place.
 
 Each file kind is a :class:`FileSchema`: its datasets (name, shape pattern,
 dtype kind), groups and root attributes. Shape patterns mix fixed sizes and
@@ -146,7 +146,7 @@ COLLISION_PART_VERTEX_OFFSETS = "collision/part_vertex_offsets"  # (P+1,)
 COLLISION_PART_FACE_OFFSETS = "collision/part_face_offsets"  # (P+1,)
 COLLISION_METHOD = "method"  # attr of the collision group
 
-# root attributes (DESIGN.md contract first, then extras)
+# root attributes (docs/design.md contract first, then extras)
 OBJECT_ID = "object_id"
 SOURCE_PATH = "source_path"
 UNIT = "unit"  # m | cm | mm as given

@@ -1,4 +1,4 @@
-"""The grasp energy: contact loss plus physics-aware losses (DESIGN.md, "The method").
+"""The grasp energy: contact loss plus physics-aware losses (docs/design.md, "The method").
 
 Shapes: B grasps, U (point, part) contact pairs, P hand surface points, Bp robot parts.
 Every term returns (B,), one value per grasp, so grasps are optimised independently.

@@ -63,7 +63,7 @@ class GraspResult:
 
 
 class ContactEnergy:
-    """The contact energy of DESIGN.md: weighted contact loss plus physics-aware losses."""
+    """The contact energy of docs/design.md: weighted contact loss plus physics-aware losses."""
 
     def __init__(self, model: HandModel, sdf, targets: ContactTargets, config: OptimizeConfig):
         self.model, self.sdf, self.targets, self.cfg = model, sdf, targets, config

@@ -1,4 +1,4 @@
-"""Published numbers the tables show beside ours (DESIGN.md "Reference numbers").
+"""Published numbers the tables show beside ours (docs/design.md "Reference numbers").
 
 They come from the CEDex paper (Wu et al.): Isaac Gym, 10 unseen ContactDB/YCB
 objects: another simulator, another object set, another machine. They are never
@@ -17,7 +17,7 @@ SUCCESS = {
     "DFC": {"barrett": 86.3, "allegro": 76.2, "shadow": 58.8, "average": 73.8},
     "GenDexGrasp": {"barrett": 67.0, "allegro": 51.0, "shadow": 54.2, "average": 57.4},
 }
-#: Table I: average diversity (rad); per-hand values are not in DESIGN.md
+#: Table I: average diversity (rad); per-hand values are not in docs/design.md
 DIVERSITY_AVERAGE = {"CEDex": 0.512, "DFC": 0.474, "DRO-Grasp": 0.450}
 #: the hands the published average is taken over
 AVERAGE_HANDS = ("barrett", "allegro", "shadow")

@@ -312,7 +312,7 @@ def render_markdown(doc: dict) -> str:
         + (" — **incomplete: the numbers below cover the finished units only**" if doc["units"]["missing"] else "")
         + ".",
         "",
-        "Our numbers: pybullet six-direction test (DESIGN.md \"The physics test\"), reference profile (friction 3.0, "
+        "Our numbers: pybullet six-direction test (docs/design.md \"The physics test\"), reference profile (friction 3.0, "
         "0.5 × mass N) and strict profile (friction 1.0, 0.5 g × mass N). Rows marked "
         f"*{P.LABEL}* are the CEDex paper's numbers, from Isaac Gym on 10 unseen ContactDB/YCB objects: "
         "another simulator and another object set, shown for orientation, not as a like-for-like comparison.",
@@ -410,7 +410,7 @@ def render_markdown(doc: dict) -> str:
               "process's resident set (interpreter and torch included), not comparable with a GPU's allocations.", "",
           "Published speed (each on its own hardware):", ""]
     L += [f"- {r['method']}: {r['value']} ({r['device']}; *{P.LABEL.split(',')[0]}*)" for r in tm["published"]]
-    L += ["", "## Targets (DESIGN.md, published numbers)", ""]
+    L += ["", "## Targets (docs/design.md, published numbers)", ""]
     a = t1["average_published_hands"]
     L += [f"- average success, reference profile, Barrett/Allegro/Shadow: {_pct(a['success_rate'])} % "
           f"(target ≥ {P.TARGETS['success_average_reference_pct']} %); all hands run: {_pct(t1['average']['success_rate'])} %",

@@ -1,4 +1,4 @@
-"""The physics test (DESIGN.md "The physics test"): grasps validated in pybullet (and MuJoCo beside it).
+"""The physics test (docs/design.md "The physics test"): grasps validated in pybullet (and MuJoCo beside it).
 
 - :mod:`.protocol` -- every parameter (``SimConfig``, the reference and strict profiles), the controller targets;
 - :mod:`.hand_urdf` -- the hand as the simulator loads it (one body per finger chain);

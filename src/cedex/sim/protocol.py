@@ -1,6 +1,6 @@
 """The physics test's parameters: frozen dataclasses with the reference defaults.
 
-DESIGN.md, "The physics test" (after DRO-Grasp's and CEDex's Isaac Gym validator):
+docs/design.md, "The physics test" (after DRO-Grasp's and CEDex's Isaac Gym validator):
 gravity off, wrist fixed, fingers position-driven from slightly opened to slightly
 closed for 1 s, then 0.5 x mass newtons at the object's centre of mass along
 +x, -x, +y, -y, +z, -z for 1 s each; success while the displacement stays under

@@ -7,7 +7,7 @@ first-order response (:class:`.protocol.DriveConfig`) makes the motion smooth.
 Then a force of ``force_per_mass`` x mass N is applied at the object's centre
 of mass along each of ``directions`` in turn (world = object frame axes),
 ``force_duration`` each, the drives still pulling. The default order is
-DESIGN.md's (+x, -x, +y, -y, +z, -z); the reference code runs +x, +y, +z, -x,
+docs/design.md's (+x, -x, +y, -y, +z, -z); the reference code runs +x, +y, +z, -x,
 -y, -z (set ``directions`` to compare).
 
 Displacement (what ``displacement_m[k]`` means): the distance the object frame's

@@ -1,4 +1,4 @@
-"""The paper's numbers (DESIGN.md "Reference numbers": Isaac Gym, 10 unseen ContactDB/YCB
+"""The paper's numbers (docs/design.md "Reference numbers": Isaac Gym, 10 unseen ContactDB/YCB
 objects), shown beside ours in the stats and plots."""
 
 from __future__ import annotations
