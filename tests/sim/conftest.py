@@ -33,7 +33,7 @@ class PinchCase:
 
     The pinch is the best geometric one (:func:`.pinch.find_pinch`) that also holds with a
     margin: in the reference test at its pose and under 4 seeded 0.5 mm wrist shifts
-    (``MARGIN_SEED``). The tests then check it on other shifts, so which pinch the hand's
+    (``MARGIN_SEED``), in pybullet and in MuJoCo. The tests then check it on other shifts, so which pinch the hand's
     sampled surface happens to give (it moves with float rounding and seeds) does not decide
     whether they pass.
     """
@@ -67,13 +67,19 @@ class PinchCase:
         from cedex.sim.six_direction import run_six_direction
         from cedex.sim.world import HandAsset, SimWorld
 
+        from cedex.sim.mujoco_world import MujocoWorld
+
         record = self._box(pinch, self.root / "candidate.h5")
         cfg = SimConfig()
         rng = np.random.default_rng(self.MARGIN_SEED)
         quat = wxyz_to_xyzw(pinch.wrist_quat_wxyz)
-        with SimWorld(HandAsset.from_model(self.model, self.urdfs, cfg), record, cfg) as w:
-            shifts = [np.zeros(3)] + [rng.normal(0, 5e-4, 3) for _ in range(4)]
-            return all(run_six_direction(w, pinch.wrist_pos + d, quat, pinch.q, cfg.reference).success for d in shifts)
+        shifts = [np.zeros(3)] + [rng.normal(0, 5e-4, 3) for _ in range(4)]
+        for engine in (SimWorld, MujocoWorld):  # the tests of both engines use this pinch
+            with engine(HandAsset.from_model(self.model, self.urdfs, cfg), record, cfg) as w:
+                if not all(run_six_direction(w, pinch.wrist_pos + d, quat, pinch.q, cfg.reference).success
+                           for d in shifts):
+                    return False
+        return True
 
     @property
     def quat_xyzw(self) -> np.ndarray:
