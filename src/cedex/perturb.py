@@ -89,11 +89,12 @@ def set_threads(n: int | None) -> None:
         torch.set_num_threads(int(n))
 
 
-def jitter_pose(pos: torch.Tensor, rot: torch.Tensor, q: torch.Tensor | None):
+def jitter_pose(pos: torch.Tensor, rot: torch.Tensor, q: torch.Tensor, lower: torch.Tensor, upper: torch.Tensor):
     """Initial grasps offset by the perturbation's jitter (unchanged when it is 0).
 
-    pos: (n, 3) metres, rot: (n, 3, 3), q: (n, D) radians or None; the noise comes from its
-    own generator (seeded by the offset and n), so the caller's random draws are untouched.
+    pos: (n, 3) metres, rot: (n, 3, 3), q: (n, D) radians, kept within lower/upper (D,); the
+    noise comes from its own generator (seeded by the offset and n), so the caller's random
+    draws are untouched.
     """
     p = current()
     if not p.jitter:
@@ -108,6 +109,5 @@ def jitter_pose(pos: torch.Tensor, rot: torch.Tensor, q: torch.Tensor | None):
     drot = axis_angle_to_matrix(axis / axis.norm(dim=-1, keepdim=True), angle).to(rot)
     pos = pos + p.jitter * dpos
     rot = drot @ rot
-    if q is not None:
-        q = q + p.jitter * torch.randn(q.shape, generator=g, dtype=torch.float64).to(q)
-    return pos, rot, q
+    q = q + p.jitter * torch.randn(q.shape, generator=g, dtype=torch.float64).to(q)
+    return pos, rot, torch.minimum(torch.maximum(q, lower.to(q)), upper.to(q))

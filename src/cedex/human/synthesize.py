@@ -142,8 +142,8 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
         pos0, rot0, _ = initial_poses(model, points, config.n_init, gen)
         posture = gt.posture(model.joint_names, model.lower, model.upper, model.closing_direction)
         q0 = _preshape(model, posture, config.n_init, config.preshape, config.preshape_noise, gen)
-        pos0, rot0, q0 = jitter_pose(pos0, rot0, q0)  # a no-op unless CEDEX_PERTURB asks for jitter
-        q0 = torch.minimum(torch.maximum(q0, model.lower.detach().cpu().double()), model.upper.detach().cpu().double())
+        # a no-op unless CEDEX_PERTURB asks for jitter
+        pos0, rot0, q0 = jitter_pose(pos0, rot0, q0, model.lower.detach().cpu(), model.upper.detach().cpu())
         energy = HumanEnergy(model, sdf, list(gt.active), posture, config.weights)
         run = descend(model, energy, pos0, rot0, q0, opt_cfg, points,
                       desc=f"human {record.object_id} {gname}" if progress else None)

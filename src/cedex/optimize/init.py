@@ -87,7 +87,6 @@ def initial_poses(
     rot = axis_angle_to_matrix(-dirs, roll) @ align
     palm_at = dirs * (radius + model.spec.init_distance)
     pos = palm_at - (rot @ centre[:, None]).squeeze(-1)
+    # a no-op unless CEDEX_PERTURB asks for jitter
     q = initial_joints(model, n, generator)
-    pos, rot, q = jitter_pose(pos, rot, q)  # a no-op unless CEDEX_PERTURB asks for jitter
-    lower, upper = model.lower.detach().cpu().double(), model.upper.detach().cpu().double()
-    return pos, rot, torch.minimum(torch.maximum(q, lower), upper)
+    return jitter_pose(pos, rot, q, model.lower.detach().cpu(), model.upper.detach().cpu())
