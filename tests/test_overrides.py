@@ -70,3 +70,19 @@ def test_paper_config_takes_the_same_overrides():
     assert cfg.optimize["n_init"] == 8 and cfg.contact.k == 2
     with pytest.raises(InputError, match=r"field '--set': expected KEY=VALUE"):
         load_config(None, ["contact.k"])
+
+
+def test_cross_field_error_names_the_config_file(tmp_path):
+    """A check across fields (top_k <= n_init) runs in the dataclass, after the file is read: its
+    error still names the file that set the fields."""
+    import pytest
+
+    from cedex.errors import InputError
+    from cedex.optimize.config import OptimizeConfig
+
+    cfg = tmp_path / "opt.yaml"
+    cfg.write_text("optimize:\n  n_init: 2\n  top_k: 5\n")
+    with pytest.raises(InputError) as e:
+        OptimizeConfig.from_yaml(cfg)
+    assert e.value.file == str(cfg) and e.value.field == "optimize.top_k"
+    assert OptimizeConfig.from_dict({"n_init": 5, "top_k": 5}, cfg).top_k == 5

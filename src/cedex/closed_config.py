@@ -42,4 +42,9 @@ def closed_dataclass(cls, data: Any, prefix: str, file: str | Path | None = None
     for name, sub in (sections or {}).items():
         if name in data and not is_dataclass(data[name]):
             data[name] = closed_dataclass(sub, data[name], f"{prefix}.{name}", file)
-    return cls(**data)
+    try:
+        return cls(**data)
+    except InputError as e:  # a check across fields (__post_init__) knows the field, not the file
+        if e.file is not None or file is None:
+            raise
+        raise type(e)(file, e.field, e.expected, e.got) from None

@@ -101,12 +101,97 @@ def check_run_config(config: dict, files: Iterable[str | Path]) -> None:
     if err.validator == "additionalProperties" and isinstance(err.instance, dict):
         extra = sorted(set(err.instance) - set(err.schema.get("properties", {})))
         keys += extra[:1]
-    source: str | Path = "--config"
+    raise schema_error(config_source(files, keys), err)
+
+
+def config_source(files: Iterable[str | Path], keys: list) -> str | Path:
+    """The config file (of ``files``, highest precedence first) that sets the key path ``keys``;
+    else the first that sets its section; else the first file (``--config`` without files)."""
+    files = [Path(f) for f in files]
+    for depth in (len(keys), 1):
+        for f in files:
+            if keys[:depth] and f.is_file() and _defines(read_yaml(f), keys[:depth]):
+                return f
+    return files[0] if files else "--config"
+
+
+# the stage settings' dataclasses: their checks across fields (e.g. top_k <= n_init) beyond the schema
+STAGE_DATACLASSES = {
+    "optimize": ("cedex.optimize.config", "OptimizeConfig"),
+    "sim": ("cedex.sim.protocol", "SimConfig"),
+    "human": ("cedex.human.synthesize", "SynthesisConfig"),
+    "contact": ("cedex.contact.config", "ContactConfig"),
+}
+
+
+def run_stage_settings(config: dict, stage: str) -> dict:
+    """``{stage: mapping}``: what the workflow writes to ``results/config/{stage}.yaml`` for a stage's
+    CLI: the run config's section, with the run's seed and device where the section sets none."""
+    seed, device = int(config.get("seed", 0)), str(config.get("device", "cpu"))
+    if stage in ("optimize", "human"):
+        s = dict(config.get(stage) or {})
+        if stage == "optimize":
+            s.setdefault("seed", seed)
+        s.setdefault("device", device)
+        return {stage: s}
+    if stage == "sim":
+        return {"sim": dict(config.get("sim") or {})}
+    if stage == "contact":
+        c = config.get("contact") or {}
+        s = {k: dict(c.get(k) or {}) for k in ("model", "train", "eval")}
+        s["train"].setdefault("seed", seed)
+        s["train"].setdefault("device", device)
+        s["eval"].setdefault("seed", seed)
+        return {"contact": s}
+    raise InputError(None, "stage", f"one of {', '.join(STAGE_DATACLASSES)}", stage)
+
+
+def check_stage_sections(config: dict, files: Iterable[str | Path]) -> None:
+    """Build each stage's settings (as the workflow writes them for the CLIs) into its dataclass,
+    so that a run's config fails when the DAG is built and not in a job; the error names the
+    config file that sets the faulty field."""
+    import importlib
+
+    files = list(files)
+    for stage in STAGE_DATACLASSES:
+        data = run_stage_settings(config, stage)[stage]
+        module, name = STAGE_DATACLASSES[stage]
+        cls = getattr(importlib.import_module(module), name)
+        try:
+            cls.from_dict(data, None)
+        except InputError as e:
+            if e.file is not None:
+                raise
+            keys = (e.field or stage).split(".")
+            keys = keys if keys[0] == stage else [stage, *keys]
+            raise type(e)(config_source(files, keys), e.field, e.expected, e.got) from None
+
+
+def merged_run_config(files: Iterable[str | Path]) -> dict:
+    """The run config of ``files`` (lowest precedence first), merged key by key as Snakemake does."""
+    def merge(a: dict, b: dict) -> dict:
+        out = dict(a)
+        for k, v in b.items():
+            out[k] = merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+        return out
+
+    config: dict = {}
     for f in files:
-        if f.is_file() and _defines(read_yaml(f), keys):
-            source = f
-            break
-    else:
-        if files and not keys:
-            source = files[0]
-    raise schema_error(source, err)
+        data = read_yaml(f)
+        if data is None:
+            continue
+        if not isinstance(data, dict):
+            raise InputError(f, None, "a mapping of config keys at the top level", type(data).__name__)
+        config = merge(config, data)
+    return config
+
+
+def check_run_files(files: Iterable[str | Path]) -> dict:
+    """What the workflow checks of its config when it builds the DAG, for the files a run would be
+    given (lowest precedence first: ``config/config.yaml``, then each ``--configfile``): YAML
+    syntax (file, line, column), the schema, and each stage's checks across fields."""
+    files = list(files)
+    config = merged_run_config(files)
+    check_run_config(config, list(reversed(files)))
+    check_stage_sections(config, list(reversed(files)))
+    return config

@@ -420,6 +420,46 @@ def _snakemake_config_case(name: str, change: Callable[[Path], None], field: str
     return Case("config", name, b)
 
 
+TINY_HANDS = "hands:\n  - barrett\n  - allegro\n"
+
+
+def _dag_hand_case(name: str, model: str, field: str, onboard: bool = False, **kw) -> Case:
+    """The tiny workflow's dry run with one hand given by a bad URDF (through a spec, or onboarded):
+    refused when the DAG is built, before any job, naming the URDF and the field."""
+    def b(tmp, v):
+        urdf = tmp / "r.urdf"
+        urdf.write_text(model.format(**{"visual": "", "axis": "0 1 0", "lower": "0", "upper": "1", **kw}))
+        spec = tmp / "r.yaml"
+        spec.write_text(yaml.safe_dump(URDF_SPEC))
+        hand = urdf if onboard else spec
+
+        def change(cfg):
+            text = cfg.read_text()
+            assert TINY_HANDS in text
+            cfg.write_text(text.replace(TINY_HANDS, f"hands:\n  r: {hand}\n"))
+        bad = _snakemake_config_case(name, change, field).build(tmp, v)
+        return Bad(bad.argv, str(urdf), field, snakemake=True)
+    return Case("workflow-dag", name, b)
+
+
+FIXED_URDF = URDF.replace('type="revolute"', 'type="fixed"')
+MISSING_MESH_URDF = URDF.replace('<box size="0.05 0.05 0.02"/>', '<mesh filename="meshes/none.stl"/>', 1)
+
+
+def _dag_cases() -> list[Case]:
+    def top_k(cfg):
+        cfg.write_text(cfg.read_text().replace("top_k: 2", "top_k: 9"))
+    cross = _snakemake_config_case("cross-field", top_k, "optimize.top_k")
+    return [
+        Case("workflow-dag", "cross-field-top-k", cross.build),
+        _dag_hand_case("spec-missing-mesh", MISSING_MESH_URDF, "collision[0] mesh"),
+        _dag_hand_case("spec-limit-degenerate", URDF, "joint 'j1' limit", lower="0.3", upper="0.3"),
+        _dag_hand_case("spec-limit-inverted", URDF, "j1", lower="1", upper="0"),
+        _dag_hand_case("onboard-missing-mesh", MISSING_MESH_URDF, "collision[0] mesh", onboard=True),
+        _dag_hand_case("onboard-no-movable-joint", FIXED_URDF, "movable joint", onboard=True),
+    ]
+
+
 def _override_case(name: str, stage: str, item: str, field: str) -> Case:
     def b(tmp, v):
         argv = optimize_argv(v, tmp=tmp, extra=["--set", item]) if stage == "optimize" else \
@@ -436,6 +476,12 @@ def _config_cases() -> list[Case]:
         _config_case("not-a-mapping", "optimize", "- 1\n- 2\n", "optimize"),
         _config_case("sim-yaml-syntax", "filter", "sim: {friction: [1\n", "line"),
         _config_case("sim-range", "filter", "sim:\n  solver_iterations: -3\n", "solver_iterations"),
+        _text_case("config", "run.yaml", ("config", "check", "--no-default"), "configfile-cross-field",
+                   "seed: 0\nobjects: o.tsv\nhands: [barrett]\noptimize:\n  n_init: 2\n  top_k: 5\n", "optimize.top_k"),
+        _text_case("config", "run.yaml", ("config", "check", "--no-default"), "configfile-yaml-syntax",
+                   "seed: 0\noptimize: {n_init: [4\n", "line 3"),
+        _text_case("config", "run.yaml", ("config", "check", "--no-default"), "configfile-schema",
+                   "seed: 0\nobjects: o.tsv\nhands: [barrett]\noptimize:\n  iterations: -5\n", "iterations"),
         _snakemake_config_case("snakemake-yaml-syntax", lambda p: (p.parent / "config.yaml").write_text("seed: [1, 2\n"),
                                "line 2"),
         _snakemake_config_case("snakemake-schema", lambda p: p.write_text(p.read_text().replace("seed: 0", "seed: -1")),
@@ -457,7 +503,7 @@ OVERRIDES = (  # (case, stage, --set item, the field its message names)
 
 
 def all_cases() -> list[Case]:
-    return [*_stage_cases(), *_hand_cases(), *_mesh_cases(), *_list_cases(), *_config_cases(), *(_override_case(*row) for row in OVERRIDES)]
+    return [*_stage_cases(), *_hand_cases(), *_mesh_cases(), *_list_cases(), *_config_cases(), *_dag_cases(), *(_override_case(*row) for row in OVERRIDES)]
 
 
 # ----------------------------------------------------------------------------- running and judging

@@ -75,3 +75,33 @@ def test_a_shaped_link_in_no_part_is_still_an_error():
     spec = dict(SPEC, parts=[{"name": "palm", "links": ["palm"], "human": ["palm"]}])
     with pytest.raises(SpecError, match="link 'finger' is in none"):
         HandSpec.from_dict(spec, Path("bad.yaml").resolve()).build_tree()
+
+
+class _Plane:
+    """SDF of the half-space z < z0 (an object whose surface is the plane z = z0)."""
+
+    def __init__(self, z0: float):
+        self.z0 = z0
+
+    def query(self, p):
+        return p[..., 2] - self.z0
+
+
+def test_quality_counts_a_rigid_body_once():
+    """A plane through the palm and both helpers touches three links but one rigid body."""
+    import torch
+
+    from cedex.optimize.quality import grasp_quality
+
+    model = HandModel(HandSpec.from_dict(SPEC, Path("helpers.yaml").resolve()))
+    pose = model.forward(torch.zeros(1, 3, dtype=torch.float64).to(model.tensor_args.dtype),
+                         torch.eye(3)[None].to(model.tensor_args.dtype), torch.zeros(1, model.dof).to(model.tensor_args.dtype))
+    plane = _Plane(-0.03)
+    pts = model.surface_positions(pose)[0]  # (P, 3)
+    touch = (plane.query(pts).abs() < 0.003).numpy()
+    links = {model.link_names[i] for i in model.surface_link.numpy()[touch]}
+    assert links == {"palm", "helper_a", "helper_b"}  # the brute-force count by link: three
+    q = grasp_quality(model, plane, pose, contact_distance=0.003)
+    assert int(q.links_in_contact[0]) == 1
+    assert model.body_names == ["palm", "finger"] and model.link_body.tolist() == [
+        model.body_names.index("palm" if n in ("palm", "helper_a", "helper_b") else "finger") for n in model.link_names]

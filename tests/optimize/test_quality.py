@@ -101,7 +101,7 @@ def test_grasp_tests_equal_brute_force_and_the_physics_test_depth():
     for g in range(8):
         d = shape.query(surf[g])
         touching = d.abs() < 0.003
-        assert int(qual.links_in_contact[g]) == len(set(model.surface_link[touching].tolist()))
+        assert int(qual.links_in_contact[g]) == len(set(model.surface_body[touching].tolist()))  # rigid bodies
         # the margin from the contacts' normals (autograd of the analytic cube SDF), one grasp at a time
         p = surf[g][touching].clone().requires_grad_(True)
         (n,) = torch.autograd.grad(shape.query(p).sum(), p)

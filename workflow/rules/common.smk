@@ -7,13 +7,15 @@ from snakemake.exceptions import WorkflowError
 from snakemake.utils import validate
 
 from cedex.errors import CedexError
-from cedex.settings import check_run_config
+from cedex.settings import check_run_config, check_stage_sections, run_stage_settings
 
+# the config files, highest precedence first: --configfile (the last given wins), then config/config.yaml
+CONFIG_FILES = [
+    *reversed(workflow.overwrite_configfiles),
+    *(f for f in workflow.configfiles if f not in workflow.overwrite_configfiles),
+]
 try:  # first our own check: it names the config file that sets the faulty key
-    check_run_config(
-        config,
-        [*reversed(workflow.overwrite_configfiles), *(f for f in workflow.configfiles if f not in workflow.overwrite_configfiles)],
-    )
+    check_run_config(config, CONFIG_FILES)
 except CedexError as e:
     raise WorkflowError(f"Error validating config file: {e}") from None
 validate(config, schema="../schemas/config.schema.yaml")  # fills in the schema's defaults
@@ -101,6 +103,12 @@ def filtered_file(hand, o):
     return f"{RESULTS}/filtered/{hand}/{o}.h5"
 
 
+def shard_cache(job):
+    """Where a shard job keeps its finished objects when another object fails (cedex.shard_cache):
+    the rerun restores them instead of computing them again."""
+    return f"{RESULTS}/.shard_cache/{job}"
+
+
 def stage_config(stage):
     """The settings file a stage's CLI reads (written by rule stage_config from the config)."""
     return f"{RESULTS}/config/{stage}.yaml"
@@ -141,7 +149,8 @@ def stats_summary_files():
 # A hand is a built-in name, or a name given a file in config 'hand_specs' or in the mapping form
 # of 'hands': a spec (.yaml), or a URDF/MJCF model that the rule onboard_hand turns into a spec
 # (results/hands/{hand}/{hand}.yaml, with its report) before any job uses it.
-MODEL_SUFFIXES = (".urdf", ".xml", ".mjcf")
+from cedex.hands.registry import MODEL_SUFFIXES, check_hand_source
+
 HAND_SOURCES = {
     **config.get("hand_specs", {}),
     **({h: s for h, s in config["hands"].items() if s} if isinstance(config["hands"], dict) else {}),
@@ -161,12 +170,14 @@ def hand_arg(hand):
 def hand_spec_path(hand):
     from cedex.hands.registry import resolve_spec_path
 
-    if hand in ONBOARDED:
-        if not Path(ONBOARDED[hand]).exists():
-            raise WorkflowError(f"config 'hands': {hand}: expected an existing model file, got {ONBOARDED[hand]}")
-        return onboarded_spec(hand)
+    # checked here, when the DAG is built: a dry run already names what is wrong with a hand
     try:
-        return str(resolve_spec_path(hand_arg(hand)))
+        if hand in ONBOARDED:
+            check_hand_source(ONBOARDED[hand])
+            return onboarded_spec(hand)
+        path = str(resolve_spec_path(hand_arg(hand)))
+        check_hand_source(path)
+        return path
     except CedexError as e:
         raise WorkflowError(f"config 'hands': {hand}: {e}") from None
 
@@ -206,27 +217,14 @@ def _rows(objs):
 
 # ---------------------------------------------------------------------------- stage settings
 def stage_settings(stage):
-    """The mapping written to results/config/{stage}.yaml: the config's section for that stage,
-    with the run's seed and device filled in where the section does not set them."""
-    if stage == "optimize":
-        s = dict(config.get("optimize", {}))
-        s.setdefault("seed", SEED)
-        s.setdefault("device", DEVICE)
-        return {"optimize": s}
-    if stage == "sim":
-        return {"sim": dict(config.get("sim", {}))}
-    if stage == "human":
-        s = dict(config.get("human", {}))
-        s.setdefault("device", DEVICE)
-        return {"human": s}
-    if stage == "contact":
-        c = config.get("contact", {})
-        s = {k: dict(c.get(k, {})) for k in ("model", "train", "eval")}
-        s["train"].setdefault("seed", SEED)
-        s["train"].setdefault("device", DEVICE)
-        s["eval"].setdefault("seed", SEED)
-        return {"contact": s}
-    raise WorkflowError(f"no settings for stage {stage}")
+    """The mapping written to results/config/{stage}.yaml (cedex.settings.run_stage_settings)."""
+    return run_stage_settings(config, stage)
+
+
+try:  # the stages' checks across fields (top_k <= n_init, ...), before any job runs
+    check_stage_sections(config, CONFIG_FILES)
+except CedexError as e:
+    raise WorkflowError(f"Error validating config file: {e}") from None
 
 
 # ---------------------------------------------------------------------------- contact model

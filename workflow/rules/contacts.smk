@@ -114,6 +114,7 @@ for _shard, _objs in SHARDS.items():
             k=CONTACT_MAPS,
             seed=SEED,
             script=str(SCRIPTS / "shard.py"),
+            cache=shard_cache(f"sample_contacts_{_shard}"),
         threads: THREADS["contact_sample"]
         resources:
             **stage_resources("contact_sample", mem_mb=2000, runtime=10 + len(_objs)),
@@ -121,4 +122,4 @@ for _shard, _objs in SHARDS.items():
             "../envs/cedex.yaml"
         shell:
             "python {params.script} contacts --checkpoint {input.checkpoint} -k {params.k} --seed {params.seed} "
-            "--threads {threads} --object {input.objects} --out {output} > {log} 2>&1"
+            "--threads {threads} --cache {params.cache} --object {input.objects} --out {output} > {log} 2>&1"

@@ -24,6 +24,7 @@ for _hand in HANDS:
                 hand=hand_arg(_hand),
                 trajectory=_trajectory_flag(_hand, _objs),
                 script=str(SCRIPTS / "shard.py"),
+                cache=shard_cache(f"filter_{_hand}_{_shard}"),
             threads: THREADS["filter"]
             resources:
                 **stage_resources("filter", mem_mb=2000, runtime=10 + 5 * len(_objs)),
@@ -31,4 +32,4 @@ for _hand in HANDS:
                 "../envs/cedex.yaml"
             shell:
                 "python {params.script} filter --hand {params.hand} --config {input.settings} --workers {threads} "
-                "{params.trajectory} --object {input.objects} --grasps {input.grasps} --out {output} > {log} 2>&1"
+                "{params.trajectory} --cache {params.cache} --object {input.objects} --grasps {input.grasps} --out {output} > {log} 2>&1"

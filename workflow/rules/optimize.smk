@@ -24,6 +24,7 @@ for _hand in HANDS:
             params:
                 hand=hand_arg(_hand),
                 script=str(SCRIPTS / "shard.py"),
+                cache=shard_cache(f"optimize_{_hand}_{_shard}"),
             threads: THREADS["optimize"]
             resources:
                 **stage_resources("optimize", mem_mb=3000, runtime=10 + 5 * len(_objs)),
@@ -31,4 +32,4 @@ for _hand in HANDS:
                 "../envs/cedex.yaml"
             shell:
                 "python {params.script} optimize --hand {params.hand} --config {input.settings} --threads {threads} "
-                "--object {input.objects} --contacts {input.contacts} --out {output} > {log} 2>&1"
+                "--cache {params.cache} --object {input.objects} --contacts {input.contacts} --out {output} > {log} 2>&1"

@@ -12,6 +12,12 @@ exactly one `cedex contact sample` / `cedex optimize` / `cedex filter` call (sam
 same output file, written atomically), made through `cedex.cli.main` so that the
 interpreter, torch and the hand model load once per shard instead of once per object. `--trajectory` lists the
 outputs whose physics test also records the object's trajectory.
+
+With ``--cache DIR`` an object that fails does not stop the shard: the others still run, each
+finished file is also kept in DIR (cedex.shard_cache) under a key of its command, input bytes and
+the cedex source, and the job exits 1 naming the failed objects. Snakemake then deletes the job's
+outputs, but the rerun (after the bad input is fixed) restores the finished ones from DIR instead
+of computing them again; DIR's entries of a shard go when the whole shard has finished.
 """
 
 from __future__ import annotations
@@ -37,6 +43,7 @@ def main(argv=None) -> int:
     p.add_argument("--contacts", nargs="+", help="optimize: contact files")
     p.add_argument("--grasps", nargs="+", help="filter: grasps files")
     p.add_argument("--out", nargs="+", required=True, help="output files")
+    p.add_argument("--cache", help="folder that keeps finished objects across a failed job (cedex.shard_cache)")
     args = p.parse_args(argv)
 
     if args.stage == "contacts":
@@ -51,8 +58,13 @@ def main(argv=None) -> int:
         p.error(f"{args.stage}: --object, --{'contacts' if args.stage == 'optimize' else 'grasps'} "
                 "and --out need the same number of files")
 
-    from cedex.cli import main as cedex
+    from pathlib import Path
 
+    from cedex.cli import main as cedex
+    from cedex.shard_cache import ShardCache, entry_key
+
+    cache = ShardCache(args.cache) if args.cache else None
+    keys, failed = [], []
     n = len(args.out)
     for i, (obj, src, out) in enumerate(zip(args.object, second, args.out)):
         if args.stage == "contacts":
@@ -68,10 +80,28 @@ def main(argv=None) -> int:
                 cmd.append("--trajectory")
         t0 = time.perf_counter()
         print(f"[{i + 1}/{n}] cedex {' '.join(cmd)}", flush=True)
-        rc = cedex(cmd)
+        if cache is None:
+            rc = cedex(cmd)
+        else:
+            key = entry_key(cmd, [a for a in cmd if a != out and Path(a).is_file()])
+            keys.append(key)
+            if cache.restore(key, out):
+                print(f"[{i + 1}/{n}] {out}: restored from {cache.path(key)} (finished by a failed run)", flush=True)
+                continue
+            rc = cedex(cmd)
+            if rc == 0:
+                cache.keep(key, out)
         print(f"[{i + 1}/{n}] {out}: exit {rc}, {time.perf_counter() - t0:.1f} s", flush=True)
         if rc:
-            return rc
+            if cache is None:
+                return rc
+            failed.append(out)
+    if failed:
+        print(f"{len(failed)} of {n} objects failed ({', '.join(failed)}); the {n - len(failed)} finished ones are kept "
+              f"in {args.cache} for the rerun", file=sys.stderr, flush=True)
+        return 1
+    if cache is not None:
+        cache.forget(keys)
     return 0
 
 

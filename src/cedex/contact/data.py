@@ -11,8 +11,9 @@ from typing import Iterable, Sequence
 
 import torch
 
+from ..digest import file_sha256
 from ..errors import InputError
-from ..io.human_contacts import HumanContacts, file_sha256, read_human_contacts
+from ..io.human_contacts import HumanContacts, read_human_contacts
 from ..rotations import random_rotations
 from .config import ModelConfig
 from .pointnet2 import Geometry

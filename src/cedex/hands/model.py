@@ -21,7 +21,6 @@ from ..seeding import numpy_rng
 from ..tensor_args import CPU, TensorArgs
 from .geometry import geometry_area, geometry_keypoints, sample_surface
 from .shapes import ShapeSet
-from .tree import check_limits
 from .spec import HandSpec
 from .tree import Joint, KinematicTree, Link, tree_to_urdf
 
@@ -106,14 +105,7 @@ class HandModel:
         self.coupling_np = (A, b)  # float64 (J, D), (J,): exact, whatever the tensors' dtype
         self.coupling_matrix = ta.tensor(A)  # (J, D)
         self.coupling_offset = ta.tensor(b)  # (J,)
-        lower = np.array([by_name[n].lower for n in self.joint_names], dtype=float)
-        upper = np.array([by_name[n].upper for n in self.joint_names], dtype=float)
-        for n, (lo, hi) in spec.joint_limits.items():
-            if n in col:
-                lower[col[n]], upper[col[n]] = lo, hi
-        for n in self.joint_names:
-            source = spec.file if n in spec.joint_limits else tree.source
-            check_limits(source, f"joint '{n}' limit", lower[col[n]], upper[col[n]])
+        lower, upper = spec.actuated_limits(tree, self.joint_names)
         self.limits_np = (lower.copy(), upper.copy())  # float64 (D,), (D,)
         self.lower = ta.tensor(lower)
         self.upper = ta.tensor(upper)
@@ -133,6 +125,11 @@ class HandModel:
         for n, bi in spec.link_parts(tree).items():  # a part's links and their fixed children
             link_part[self.link_index[n]] = bi
         self.link_part = link_part
+        # rigid bodies (links joined by fixed joints: collision helpers, pads, tips) count as one
+        # wherever contacts are counted (the quality selection)
+        self.body_names: list[str] = list(rigid_body_groups(tree))
+        body_of = {n: bi for bi, members in enumerate(rigid_body_groups(tree).values()) for n in members}
+        self.link_body = np.array([body_of[n] for n in self.link_names], dtype=np.int64)  # (L,)
 
         # ---------------------------------------------------------------- shapes
         shapes = [(self.link_index[n], g) for n in self.link_names for g in tree.links[n].collision]
@@ -160,6 +157,7 @@ class HandModel:
         self.surface_normals_local = ta.tensor(nrm_np[keep])  # (P, 3)
         self.surface_link = torch.as_tensor(plink_np[keep], dtype=torch.long, device=ta.device)  # (P,)
         self.surface_part = torch.as_tensor(link_part[plink_np[keep]], dtype=torch.long, device=ta.device)
+        self.surface_body = torch.as_tensor(self.link_body[plink_np[keep]], dtype=torch.long, device=ta.device)  # (P,)
 
         # ---------------------------------------------------------------- keypoints
         kp, kr, kl = [], [], []

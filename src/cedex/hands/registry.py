@@ -31,3 +31,18 @@ def load_spec(name_or_path: str | Path):
     from .spec import HandSpec
 
     return HandSpec.from_yaml(resolve_spec_path(name_or_path))
+
+
+MODEL_SUFFIXES = (".urdf", ".xml", ".mjcf")
+
+
+def check_hand_source(source: str | Path) -> None:
+    """Refuse a bad hand before any job runs: a spec (built-in name or file) with its model, or a
+    URDF/MJCF model that the workflow onboards. The checks that need no meshes loaded (names, mesh
+    files, joint limits); raises a SpecError naming the file and the field."""
+    if Path(str(source)).suffix.lower() in MODEL_SUFFIXES:
+        from .onboard import load_model
+
+        load_model(source)
+    else:
+        load_spec(source).check_model()

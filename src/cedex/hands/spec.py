@@ -265,6 +265,25 @@ class HandSpec:
                 if n not in links:
                     raise SpecError(self.file, f"self_collision.ignore_pairs[{i}]", "links of the model", n)
 
+    def actuated_limits(self, tree: KinematicTree, joint_names: list[str]) -> tuple[np.ndarray, np.ndarray]:
+        """Lower and upper limits ``(D,), (D,)`` of the actuated joints (the model's, or the spec's
+        ``joint_limits``), each checked: finite, ordered, and a range to move in."""
+        by_name = {j.name: j for j in tree.joints}
+        lower = np.array([self.joint_limits.get(n, (by_name[n].lower, by_name[n].upper))[0] for n in joint_names], float)
+        upper = np.array([self.joint_limits.get(n, (by_name[n].lower, by_name[n].upper))[1] for n in joint_names], float)
+        for i, n in enumerate(joint_names):
+            source = self.file if n in self.joint_limits else tree.source
+            check_limits(source, f"joint '{n}' limit", lower[i], upper[i])
+        return lower, upper
+
+    def check_model(self) -> KinematicTree:
+        """Every check that needs no meshes loaded (names, mesh files, joint limits): cheap enough
+        for the workflow to run on every hand when it builds its DAG."""
+        tree = self.build_tree()
+        actuated = [j.name for j in tree.joints if j.movable and j.mimic is None]
+        self.actuated_limits(tree, list(self.joint_order) if self.joint_order else actuated)
+        return tree
+
     def link_parts(self, tree: KinematicTree) -> dict[str, int]:
         """Each link -> the index of its part: the part that names it, else the part of the
         nearest ancestor it is fixed to (a part takes the fixed children of its links)."""

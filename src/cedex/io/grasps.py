@@ -7,7 +7,7 @@ attribute ``joint_names``. Also written: the aligned robot maps
 the initial poses ``init/wrist_pos (M,3)``, ``init/wrist_quat_wxyz (M,4)``,
 ``init/q (M,D)``, the energy curves ``history/energy_mean (I,K)`` and
 ``history/energy_min (I,K)``, ``all_energy (K,M)``, with ``selection: quality`` the
-kept grasps' pre-simulation tests ``quality/penetration_m``, ``quality/links_in_contact``,
+kept grasps' pre-simulation tests ``quality/penetration_m``, ``quality/links_in_contact`` (rigid bodies),
 ``quality/closure_margin`` and ``quality/force_closure`` (G), and attributes ``hand``,
 ``object_id``, ``seed``, ``config`` (JSON), ``cedex_version``.
 """

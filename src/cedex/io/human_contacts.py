@@ -35,7 +35,6 @@ maps line up with the points the sampler later sees.
 
 from __future__ import annotations
 
-import hashlib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Sequence
@@ -249,13 +248,6 @@ def read_human_contacts(path: str | Path, n_points: int | None = None) -> HumanC
         path=str(path),
     )
 
-
-def file_sha256(path: str | Path) -> str:
-    h = hashlib.sha256()
-    with open(path, "rb") as f:
-        for block in iter(lambda: f.read(1 << 20), b""):
-            h.update(block)
-    return h.hexdigest()
 
 
 # ----------------------------------------------------------------------------- converter

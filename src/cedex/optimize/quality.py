@@ -23,7 +23,8 @@ from .init import fibonacci_sphere
 @dataclass(frozen=True)
 class GraspQuality:
     """Per grasp (B,): the deepest hand surface point inside the object (m, >= 0), the
-    hand links with a surface point within the contact distance of the surface, the
+    hand's rigid bodies (links joined by fixed joints count once) with a surface point within
+    the contact distance of the surface, the
     force-closure margin (see :func:`closure_margin`) and whether it is in force closure."""
 
     penetration: torch.Tensor
@@ -59,19 +60,19 @@ def grasp_quality(model: HandModel, sdf, pose: HandPose, contact_distance: float
     object's SDF: its gradient is the outward normal. ``chunk`` grasps at a time."""
     dirs = fibonacci_sphere(n_directions).to(device=pose.links.device, dtype=pose.links.dtype)
     bound = -math.sin(math.atan(friction))
-    link = model.surface.link
+    body = model.surface_body  # (P,)
     pen, links, margin = [], [], []
     for s in range(0, pose.batch, chunk):
         part = HandPose(pose.links[s:s + chunk])
         pts = model.surface_positions(part).transpose(0, 1)  # (P, b, 3), the model's own layout
         d, g = _value_and_gradient(sdf, pts)  # (P, b), (P, b, 3)
         touch = d.abs() < contact_distance  # (P, b)
-        per_link = torch.zeros(len(model.link_names), part.batch, dtype=pts.dtype, device=pts.device)
-        per_link.index_add_(0, link, touch.to(pts.dtype))
+        per_body = torch.zeros(len(model.body_names), part.batch, dtype=pts.dtype, device=pts.device)
+        per_body.index_add_(0, body, touch.to(pts.dtype))
         pi, bi = torch.nonzero(touch, as_tuple=True)
         normals = torch.nn.functional.normalize(g[pi, bi], dim=-1)
         pen.append(torch.relu(-d).amax(0))
-        links.append((per_link > 0).sum(0))
+        links.append((per_body > 0).sum(0))
         margin.append(closure_margin(normals, bi, part.batch, dirs))
     m = torch.cat(margin)
     return GraspQuality(torch.cat(pen), torch.cat(links), m, m > bound)
