@@ -10,16 +10,16 @@ rule onboard_hand:
         report=f"{RESULTS}/hands/{{hand}}/{{hand}}.report.md",
         parts=f"{RESULTS}/hands/{{hand}}/{{hand}}.parts.png",
     log:
-        "logs/onboard_hand/{hand}.log",
+        f"{LOGS}/onboard_hand/{{hand}}.log",
     benchmark:
-        "benchmarks/onboard_hand/{hand}.tsv"
+        f"{BENCHMARKS}/onboard_hand/{{hand}}.tsv"
     wildcard_constraints:
         hand="|".join(ONBOARDED) or "(?!)",
     localrule: True
     conda:
         "../envs/cedex.yaml"
     shell:
-        "cedex hands onboard {input.model} --out {output.spec} --name {wildcards.hand} > {log} 2>&1"
+        "cedex hands onboard {input.model} --out {output.spec} --name {wildcards.hand} --grasp-check > {log} 2>&1"
 
 
 rule export_hand:

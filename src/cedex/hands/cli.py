@@ -41,6 +41,9 @@ def register(sub) -> None:
     q.add_argument("--thumb", help="a link or joint of the thumb's chain (default: the chain that opposes the others)")
     q.add_argument("--name", help="hand name (default: from the model file name)")
     q.add_argument("--no-report", action="store_true", help="write the spec only")
+    q.add_argument("--grasp-check", action="store_true",
+                   help="the report also runs the method on a sphere and a cube and gives the share of grasps that hold "
+                        "(minutes on a CPU core)")
     q.set_defaults(func=_onboard)
 
 
@@ -139,7 +142,8 @@ def _onboard(args) -> int:
         return 1
     print(out)
     if not args.no_report:
+        from .grasp_check import GraspCheckSettings
         from .onboard_report import write_report
 
-        print(write_report(out))
+        print(write_report(out, grasp_check=GraspCheckSettings() if args.grasp_check else None))
     return 0

@@ -8,6 +8,7 @@ of the hand with its parts coloured.
 
 from __future__ import annotations
 
+import tempfile
 from pathlib import Path
 
 import torch
@@ -60,7 +61,8 @@ def parts_png(model, path: Path) -> Path:
     return path
 
 
-def report_text(model, spec_path: Path, png: Path, fk, pairs_rest: list[tuple[str, str]]) -> str:
+def report_text(model, spec_path: Path, png: Path, fk, pairs_rest: list[tuple[str, str]],
+                grasps: list[str] = ()) -> str:
     lines = [
         f"# {model.name}: onboarding report",
         "",
@@ -94,12 +96,14 @@ def report_text(model, spec_path: Path, png: Path, fk, pairs_rest: list[tuple[st
               "## Closing directions", "", "| joint | closing |", "| --- | --- |"]
     for n, c in zip(model.joint_names, model.closing_direction.tolist()):
         lines.append(f"| {n} | {int(c):+d} |")
-    lines += ["", f"![parts]({png.name})", ""]
+    lines += ["", f"![parts]({png.name})", "", *grasps]
     return "\n".join(lines)
 
 
-def write_report(spec_path: str | Path, fk_configs: int = 20) -> Path:
-    """Write ``SPEC.report.md`` and ``SPEC.parts.png`` beside the spec; returns the report's path."""
+def write_report(spec_path: str | Path, fk_configs: int = 20, grasp_check=None) -> Path:
+    """Write ``SPEC.report.md`` and ``SPEC.parts.png`` beside the spec; returns the report's path.
+    ``grasp_check``: :class:`~.grasp_check.GraspCheckSettings` to also run the method on a sphere
+    and a cube (its files in a temporary folder), or None."""
     from .model import HandModel
     from .spec import HandSpec
     from ..tensor_args import TensorArgs
@@ -110,8 +114,16 @@ def write_report(spec_path: str | Path, fk_configs: int = 20) -> Path:
     png = parts_png(model, stem.with_name(stem.name + ".parts.png"))
     fk = fk_against_pybullet(model, n=fk_configs)
     pairs = sorted(overlapping_link_pairs(model, neutral_q(model))[0])
+    grasps: list[str] = []
+    if grasp_check is not None:
+        from .grasp_check import check_section
+        from .grasp_check import grasp_check as run_check
+
+        with tempfile.TemporaryDirectory(prefix="cedex-grasp-check-") as tmp:
+            checks = run_check(spec_path, tmp, settings=grasp_check)
+        grasps = check_section(checks, grasp_check)
     out = stem.with_name(stem.name + ".report.md")
-    out.write_text(report_text(model, spec_path, png, fk, pairs))
+    out.write_text(report_text(model, spec_path, png, fk, pairs, grasps))
     return out
 
 
