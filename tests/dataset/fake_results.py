@@ -88,7 +88,9 @@ def _grasps(model, points: np.ndarray, rng: np.random.Generator):
 
 def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, trajectory: bool) -> Path:
     """A filtered file through the physics test's writer (:func:`cedex.io.filtered.write_filtered`):
-    every third grasp fails in its first phase (later phases NaN, as with ``stop_on_failure``)."""
+    every third grasp fails in its first phase (later phases NaN, as with ``stop_on_failure``). With
+    ``trajectory`` (gripper2) also MuJoCo's flags (``mujoco/``, disagreeing on some grasps of each
+    profile) and ``robustness`` (NaN on the grasps that fail)."""
     from cedex.io.filtered import write_filtered as write
 
     with h5py.File(grasps_path, "r") as src:
@@ -100,11 +102,16 @@ def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, traje
     disp[~success, 1:] = np.nan
     extras = {"close_displacement_m": rng.uniform(0, 0.003, G).astype(np.float32),
               "strict/displacement_m": (disp * 1.5).astype(np.float32)}
+    strict = success & (np.arange(G) % 2 == 0)
     if trajectory:
         extras["trajectory/time_s"] = np.linspace(0.0, 7.0, T)
         extras["trajectory/object_pos"] = np.cumsum(rng.normal(scale=0.002, size=(G, T, 3)), axis=1)
+        own = np.random.default_rng(len(out.stem))  # its own draws: the other files' numbers stay as they were
+        extras["mujoco/success"] = success ^ (own.random(G) < 0.4)
+        extras["mujoco/success_strict"] = strict ^ (own.random(G) < 0.4)
+        extras["robustness"] = np.where(success, own.integers(0, 5, G) / 4, np.nan).astype(np.float32)
     return write(
-        out, grasps_path, success=success, success_strict=success & (np.arange(G) % 2 == 0),
+        out, grasps_path, success=success, success_strict=strict,
         displacement_m=disp, q_after_close=q + 0.05, penetration_m=rng.uniform(0, 0.002, G),
         failure_reason=["" if s else "displaced +x" for s in success], extras=extras,
         attrs={"filter_hand": grasps_path.parent.name, "filter_object_id": grasps_path.stem,

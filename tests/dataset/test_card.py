@@ -148,3 +148,50 @@ def test_missing_card(copy, capsys):
     (copy / "README.md").unlink()
     rc, err = _check(copy, capsys)
     assert rc == 1 and "expected the dataset card" in err
+
+
+def _table_rows(text: str, begin: str) -> list[list[str]]:
+    seg = text.split(begin, 1)[1].split("<!-- /", 1)[0]
+    return [[c.strip() for c in ln.strip().strip("|").split("|")] for ln in seg.splitlines()
+            if ln.startswith("| ") and not ln.startswith("| ---")][1:]
+
+
+def test_agreement_and_robustness_tables_match_the_columns(dataset_dir):
+    """The card's numbers, recounted here from the parquet columns."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    text = (dataset_dir / "README.md").read_text()
+    t = pq.read_table(dataset_dir / "data" / "gripper2").to_pydict()
+    rows = _table_rows(text, "<!-- cedex:agreement -->")
+    assert [r[:2] for r in rows] == [["gripper2", "reference"], ["gripper2", "strict"]]  # leap has no MuJoCo flags
+    for r, (pb, mj, agree) in zip(rows, ((t["success"], t["success_mujoco"], t["engines_agree"]),
+                                         (t["success_strict"], t["success_strict_mujoco"], t["engines_agree_strict"]))):
+        pb, mj, agree = (np.array(x, bool) for x in (pb, mj, agree))
+        want = [len(pb), 100 * pb.mean(), 100 * mj.mean(), 100 * agree.mean(), (pb & ~mj).sum(), (mj & ~pb).sum()]
+        assert [float(c) for c in r[2:]] == pytest.approx(want, abs=0.05)
+    rob = np.array(t["robustness"], np.float64)
+    m = rob[np.isfinite(rob)]
+    (row,) = _table_rows(text, "<!-- cedex:robustness -->")
+    assert row[0] == "gripper2"
+    assert [float(c) for c in row[1:]] == pytest.approx([len(rob), len(m), m.mean(), 100 * (m == 1).mean()], abs=5e-4)
+    assert "Robustness** (`gripper2`)" in text and "get NaN" in text
+
+
+def test_edited_agreement_fails(copy, capsys):
+    text = (copy / "README.md").read_text()
+    row = next(ln for ln in text.splitlines() if ln.startswith("| gripper2 | strict |"))
+    cells = row.split("|")
+    cells[6] = " 12.5 "  # agreement (%)
+    _edit(copy, row, "|".join(cells))
+    _edit(copy, "| gripper2 | 12 | 8 |", "| gripper2 | 12 | 7 |")
+    rc, err = _check(copy, capsys)
+    assert rc == 1
+    assert "engine agreement table: config 'gripper2', profile 'strict', column 'agreement (%)': the card says 12.5" in err
+    assert "robustness table: config 'gripper2', column 'measured': the card says 7, the data gives 8" in err
+
+
+def test_missing_agreement_table_fails(copy, capsys):
+    _edit(copy, "<!-- cedex:agreement -->", "<!-- agreement -->")
+    rc, err = _check(copy, capsys)
+    assert rc == 1 and "engine agreement table: missing" in err

@@ -19,6 +19,7 @@ from .fake_results import HANDS, K, N_POINTS, OBJECTS, run_cli
 TERMS = ["contact", "erf", "joint_limit", "spf", "srf"]
 DOF = {"gripper2": 3, "leap": 16}
 PARTS = {"gripper2": 4, "leap": 13}
+FEATURES = {"gripper2": ["mujoco", "robustness"], "leap": []}  # what the fake filtered files carry
 
 
 def _files(root: Path) -> list[str]:
@@ -59,7 +60,7 @@ def test_features_and_torch_shapes(dataset_dir, offline):
 
     for hand in HANDS:
         ds = datasets.load_dataset(str(dataset_dir), hand, split="train")
-        assert ds.features == features_for(grasp_columns(TERMS), {"D": DOF[hand], "K": 6})
+        assert ds.features == features_for(grasp_columns(TERMS, FEATURES[hand]), {"D": DOF[hand], "K": 6})
         t = ds.with_format("torch")
         row = t[0]
         assert row["wrist_pos"].shape == (3,) and row["wrist_pos"].dtype == torch.float32
@@ -196,3 +197,51 @@ def test_object_without_grasps_is_carried_through(fake_tree, tmp_path, offline):
     ds = datasets.load_dataset(str(out), "leap")
     assert "train" not in ds or ds["train"].num_rows == 0  # cube_s is the only train object
     assert ds["test"].num_rows == other.count and full > 0
+
+
+def test_optional_columns_equal_the_filtered_files(dataset_dir, fake_tree):
+    """gripper2's files carry MuJoCo's flags and robustness: the columns are those arrays, ``engines_agree*`` the
+    equality of the two engines' flags; leap's files do not: the columns are left out."""
+    from cedex.io.filtered import read_filtered
+
+    for oid, split in OBJECTS.items():
+        t = pq.read_table(dataset_dir / "data" / "gripper2" / f"{split}-00000-of-00001.parquet").to_pydict()
+        ff = read_filtered(fake_tree / "results" / "filtered" / "gripper2" / f"{oid}.h5")
+        mj, mj_strict = ff.extras["mujoco/success"], ff.extras["mujoco/success_strict"]
+        assert t["success_mujoco"] == mj.tolist() and t["success_strict_mujoco"] == mj_strict.tolist()
+        assert t["engines_agree"] == (ff.success == mj).tolist()
+        assert t["engines_agree_strict"] == (ff.success_strict == mj_strict).tolist()
+        assert 0 < sum(t["engines_agree"]) < len(mj)  # both cases occur: the test can tell equality from a constant
+        r = np.array(t["robustness"], np.float64)
+        np.testing.assert_array_equal(r, ff.extras["robustness"].astype(np.float64))  # NaN where it failed
+        assert np.all(np.isnan(r) == ~ff.success) and np.all((r[ff.success] >= 0) & (r[ff.success] <= 1))
+    leap = pq.read_schema(dataset_dir / "data" / "leap" / "train-00000-of-00001.parquet").names
+    assert not {"success_mujoco", "engines_agree", "robustness"} & set(leap)
+
+
+def test_agreement_uses_pybullets_flag_under_another_success_rule(fake_tree, tmp_path):
+    """With ``success_rule: mujoco`` the contract's ``success`` is MuJoCo's; ``engines_agree`` still compares
+    pybullet's (``pybullet/success``) with MuJoCo's."""
+    from cedex.dataset.filtered import read_filtered
+
+    path = tmp_path / "f.h5"
+    shutil.copy(fake_tree / "results" / "filtered" / "gripper2" / "cube_s.h5", path)
+    with h5py.File(path, "a") as f:
+        pb, mj = np.asarray(f["success"]), np.asarray(f["mujoco/success"])
+        del f["success"]
+        f["success"] = mj
+        f["pybullet/success"] = pb
+    cols = read_filtered(path).optional_columns()
+    assert cols["engines_agree"].tolist() == (pb == mj).tolist() and cols["success_mujoco"].tolist() == mj.tolist()
+
+
+def test_mixed_optional_results_are_named(fake_tree, tmp_path):
+    """A hand whose files differ in the optional groups cannot have one schema: the odd file is named."""
+    from cedex.dataset.export import build_dataset
+
+    results = tmp_path / "results"
+    shutil.copytree(fake_tree / "results", results)
+    with h5py.File(results / "filtered" / "gripper2" / "cylinder_s.h5", "a") as f:
+        del f["robustness"]
+    with pytest.raises(InputError, match=r"cylinder_s\.h5.*features.*robustness"):
+        build_dataset(results, fake_tree / "objects.tsv", tmp_path / "dataset", progress=False)

@@ -38,11 +38,12 @@ import yaml
 from ..errors import InputError
 from ..hands.parts import HUMAN_PARTS
 from ..io.atomic import write_text_atomic
-from .columns import (CONTACTS, FORCE_PHASES, GRASPS, OBJECTS, Column, arrow_leaf_and_shape, columns_for,
-                      parse_shape_text)
+from .columns import (CONTACTS, FORCE_PHASES, GRASPS, MUJOCO, OBJECTS, ROBUSTNESS, Column, arrow_leaf_and_shape,
+                      columns_for, parse_shape_text)
 from .export import read_cedex_metadata
 from .layout import CARD_NAME, SPLITS, config_shards, other_files, parquet_files, split_pattern
-from .stats import ALL, NA, STAT_COLUMNS, dataset_statistics, format_stat, size_category, total_grasps
+from .stats import (AGREEMENT_COLUMNS, ALL, NA, ROBUSTNESS_COLUMNS, STAT_COLUMNS, TableRow, dataset_statistics,
+                    engine_agreement, format_stat, robustness_table, size_category, total_grasps)
 
 log = logging.getLogger(__name__)
 
@@ -110,7 +111,8 @@ class ConfigInfo:
     def documented_columns(self) -> list[Column]:
         """The column docs for this config's kind, in the parquet file's column order."""
         spec = {c.name: c for c in columns_for(self.kind, energy_terms=self.meta.get("energy_terms", ()),
-                                                hands=self.meta.get("hands", ()))}
+                                                hands=self.meta.get("hands", ()),
+                                                features=self.meta.get("features", ()))}
         names = list(self.schema.names)
         missing = [n for n in names if n not in spec]
         if missing:
@@ -341,7 +343,29 @@ def card_context(root: Path, stats_dir: Path | None, *, license: str, pretty_nam
         "columns_end": COLUMNS_END,
         "stats_begin": STATS_BEGIN,
         "stats_end": STATS_END,
+        "tables": {t: _table_context(table, rows) for t, table, rows in (
+            ("agreement", AGREEMENT_TABLE, engine_agreement(root)), ("robustness", ROBUSTNESS_TABLE, robustness_table(root)))},
+        "robustness_settings": _robustness_settings(infos),
+        "mujoco_hands": [h.name for h in hands if MUJOCO in h.meta.get("features", [])],
+        "robustness_hands": [h.name for h in hands if ROBUSTNESS in h.meta.get("features", [])],
     }
+
+
+def _table_context(table: CheckedTable, rows: list[TableRow]) -> dict:
+    """A checked table for the template: markers, headers and formatted rows (no rows: the section is left out)."""
+    return {"begin": table.begin, "end": table.end, "headers": table.headers,
+            "rows": [r.cells(table.columns) for r in rows]}
+
+
+def _robustness_settings(infos: list[ConfigInfo]) -> list[dict]:
+    """The distinct robustness settings the filtered files record (``robustness_config``)."""
+    out = []
+    for info in infos:
+        for attrs in info.meta.get("provenance", {}).get("filtered_attrs", []):
+            v = attrs.get("robustness_config")
+            if isinstance(v, dict) and v not in out:
+                out.append(v)
+    return out
 
 
 def _environment(card_dir: Path):
@@ -437,14 +461,6 @@ def documented_columns(body: str) -> dict[str, dict[str, dict]]:
                     cols[name] = {"dtype": rec.get("dtype", ""), "shape": rec.get("shape", "")}
         i = j + 1
     return out
-
-
-def documented_stats(body: str) -> tuple[list[str], list[list[str]]] | None:
-    if STATS_BEGIN not in body:
-        return None
-    seg = body.split(STATS_BEGIN, 1)[1].split(STATS_END, 1)[0]
-    rows = _md_table(seg.splitlines())
-    return (rows[0], rows[1:]) if rows else ([], [])
 
 
 def _num(text: str):
@@ -621,39 +637,75 @@ def _check_columns(card_path: Path, body: str, infos: list[ConfigInfo]) -> list[
     return problems
 
 
-def _check_stats(card_path: Path, body: str, computed) -> list[str]:
-    problems = []
-    found = documented_stats(body)
-    if found is None:
-        return [f"{card_path}: statistics table: missing (expected it between '{STATS_BEGIN}' and '{STATS_END}')"]
-    header, rows = found
-    want_header = ["config", "split"] + [h for _, h, _ in STAT_COLUMNS]
-    if [h.strip() for h in header] != want_header:
-        problems.append(f"{card_path}: statistics table: expected the columns {want_header}, got {header}")
+@dataclass(frozen=True)
+class CheckedTable:
+    """A card table that ``cedex card check`` compares with the data: found between ``begin`` and ``end``, its rows
+    keyed by the leading ``key_names`` cells, then one cell per ``columns`` entry ((key, header, decimals))."""
+
+    title: str
+    begin: str
+    end: str
+    key_names: tuple[str, ...]
+    columns: tuple
+
+    @property
+    def headers(self) -> list[str]:
+        return list(self.key_names) + [h for _, h, _ in self.columns]
+
+    def found(self, body: str) -> tuple[list[str], list[list[str]]] | None:
+        """(header, rows) of the card's table, None when its markers are missing."""
+        if self.begin not in body:
+            return None
+        rows = _md_table(body.split(self.begin, 1)[1].split(self.end, 1)[0].splitlines())
+        return (rows[0], rows[1:]) if rows else ([], [])
+
+    def check(self, card_path: Path, body: str, computed: list[TableRow], required: bool = True) -> list[str]:
+        """Problems of the card's table against ``computed`` (a missing table is one unless not ``required`` and
+        nothing was computed)."""
+        problems: list[str] = []
+        p = lambda msg: problems.append(f"{card_path}: {self.title}: {msg}")  # noqa: E731
+        found = self.found(body)
+        if found is None:
+            if required or computed:
+                p(f"missing (expected it between '{self.begin}' and '{self.end}')")
+            return problems
+        header, rows = found
+        if [h.strip() for h in header] != self.headers:
+            p(f"expected the columns {self.headers}, got {header}")
+            return problems
+        data = {r.key: r for r in computed}
+        n = len(self.key_names)
+        where = lambda key: ", ".join(f"{k} '{v}'" for k, v in zip(self.key_names, key))  # noqa: E731
+        seen = set()
+        for r in rows:
+            key = tuple(c.strip("`") for c in r[:n])
+            seen.add(key)
+            row = data.get(key)
+            if row is None:
+                p(f"row {where(key)} is not in the data")
+                continue
+            for (k, h, dec), cell in zip(self.columns, r[n:]):
+                card_v, data_txt = _num(cell), format_stat(row.values[k], dec)
+                if card_v == "unparsable":
+                    p(f"{where(key)}, column '{h}': {cell!r} is not a number")
+                elif (card_v is None) != (data_txt == NA) or (
+                        card_v is not None and abs(card_v - float(data_txt)) > 0.5 * 10 ** -dec + 1e-9):
+                    p(f"{where(key)}, column '{h}': the card says {cell}, the data gives {data_txt}")
+        for key in data:
+            if key not in seen:
+                p(f"no row for {where(key)}")
         return problems
-    stats = {(s.config, s.split): s for s in computed}
-    seen = set()
-    for r in rows:
-        key = (r[0].strip("`"), r[1].strip("`"))
-        seen.add(key)
-        s = stats.get(key)
-        if s is None:
-            problems.append(f"{card_path}: statistics table: row config '{key[0]}', split '{key[1]}' is not in the data")
-            continue
-        for (k, h, dec), cell in zip(STAT_COLUMNS, r[2:]):
-            card_v, data_v = _num(cell), s.values[k]
-            data_txt = format_stat(data_v, dec)
-            if card_v == "unparsable":
-                problems.append(f"{card_path}: statistics table: config '{key[0]}', split '{key[1]}', column '{h}': "
-                                f"{cell!r} is not a number")
-            elif (card_v is None) != (data_txt == NA) or (
-                    card_v is not None and abs(card_v - float(data_txt)) > 0.5 * 10 ** -dec + 1e-9):
-                problems.append(f"{card_path}: statistics table: config '{key[0]}', split '{key[1]}', column '{h}': "
-                                f"the card says {cell}, the data gives {data_txt}")
-    for key in stats:
-        if key not in seen:
-            problems.append(f"{card_path}: statistics table: no row for config '{key[0]}', split '{key[1]}'")
-    return problems
+
+
+STATS_TABLE = CheckedTable("statistics table", STATS_BEGIN, STATS_END, ("config", "split"), STAT_COLUMNS)
+AGREEMENT_TABLE = CheckedTable("engine agreement table", "<!-- cedex:agreement -->", "<!-- /cedex:agreement -->",
+                               ("config", "profile"), AGREEMENT_COLUMNS)
+ROBUSTNESS_TABLE = CheckedTable("robustness table", "<!-- cedex:robustness -->", "<!-- /cedex:robustness -->",
+                                ("config",), ROBUSTNESS_COLUMNS)
+
+
+def _stat_table_rows(stats) -> list[TableRow]:
+    return [TableRow((s.config, s.split), s.values) for s in stats]
 
 
 def check_card(root: str | Path) -> list[str]:
@@ -671,5 +723,7 @@ def check_card(root: str | Path) -> list[str]:
     _, body = split_front_matter(text)
     problems = _check_header(card_path, text, infos, root, total_grasps(stats))
     problems += _check_columns(card_path, body, infos)
-    problems += _check_stats(card_path, body, stats)
+    problems += STATS_TABLE.check(card_path, body, _stat_table_rows(stats))
+    problems += AGREEMENT_TABLE.check(card_path, body, engine_agreement(root), required=False)
+    problems += ROBUSTNESS_TABLE.check(card_path, body, robustness_table(root), required=False)
     return problems

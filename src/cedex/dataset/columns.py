@@ -98,8 +98,36 @@ def energy_column(term: str) -> Column:
     return Column(f"energy_{term}", "float32", (), unit, "", doc)
 
 
-def grasp_columns(energy_terms: Sequence[str] = ()) -> list[Column]:
-    """The columns of a hand's config; ``D`` is the hand's number of actuated joints, ``K`` of force phases."""
+#: the optional grasp columns, by the filtered-file feature that brings them (:func:`optional_grasp_columns`)
+MUJOCO, ROBUSTNESS = "mujoco", "robustness"
+OPTIONAL_FEATURES = (MUJOCO, ROBUSTNESS)
+
+
+def optional_grasp_columns(features: Sequence[str]) -> list[Column]:
+    """Columns present only where a hand's filtered files have them: ``mujoco`` (the ``mujoco/`` group: the
+    MuJoCo replay of the six-direction test) and ``robustness`` (the perturbation label)."""
+    cols = []
+    if MUJOCO in features:
+        cols += [
+            Column("success_mujoco", "bool", (), "", "",
+                   "passed the six-direction test replayed in MuJoCo (reference profile, same protocol and settings)"),
+            Column("success_strict_mujoco", "bool", (), "", "", "passed the strict profile in MuJoCo"),
+            Column("engines_agree", "bool", (), "", "",
+                   "pybullet's and MuJoCo's reference-profile flags are equal (both hold or both fail)"),
+            Column("engines_agree_strict", "bool", (), "", "",
+                   "pybullet's and MuJoCo's strict-profile flags are equal"),
+        ]
+    if ROBUSTNESS in features:
+        cols.append(Column("robustness", "float32", (), "[0, 1]", "",
+                           "share of the seeded small perturbations (wrist shift, object mass) under which the grasp "
+                           "still passes pybullet's reference test; NaN where not computed (grasps that fail the "
+                           "unperturbed test)"))
+    return cols
+
+
+def grasp_columns(energy_terms: Sequence[str] = (), features: Sequence[str] = ()) -> list[Column]:
+    """The columns of a hand's config; ``D`` is the hand's number of actuated joints, ``K`` of force phases;
+    ``features``: the optional columns' groups its filtered files have (:data:`OPTIONAL_FEATURES`)."""
     obj = "object frame"
     cols = [
         Column("object_id", "string", (), "", "", "the object (joins the `objects` and `contacts` configs)"),
@@ -128,6 +156,7 @@ def grasp_columns(energy_terms: Sequence[str] = ()) -> list[Column]:
                "first failing phase, and grasps that penetrate too deeply are not simulated)"),
         Column("penetration_m", "float32", (), "m", "", "deepest penetration of the hand into the object at the grasp pose, before simulation"),
         Column("failure_reason", "string", (), "", "", "why the physics test failed (empty when it succeeded)"),
+        *optional_grasp_columns(features),
     ]
     return cols
 
@@ -175,9 +204,10 @@ def contact_columns(hands: Sequence[str]) -> list[Column]:
     return cols
 
 
-def columns_for(kind: str, *, energy_terms: Sequence[str] = (), hands: Sequence[str] = ()) -> list[Column]:
+def columns_for(kind: str, *, energy_terms: Sequence[str] = (), hands: Sequence[str] = (),
+                features: Sequence[str] = ()) -> list[Column]:
     if kind == GRASPS:
-        return grasp_columns(energy_terms)
+        return grasp_columns(energy_terms, features)
     if kind == OBJECTS:
         return object_columns()
     if kind == CONTACTS:

@@ -221,10 +221,12 @@ class ConfigReport:
 
 
 def _grasp_sizes(inputs: BuildInputs, hand: str):
-    """(joint names, energy terms, force directions, {split: [(object, G)]}) of one hand, checked across files.
+    """(joint names, energy terms, force directions, optional column groups, {split: [(object, G)]}) of one hand,
+    checked across files.
 
     A file of 0 grasps (an object where none was kept) must have the hand's joints; the columns
-    (energy terms, force directions) come from the files that have rows.
+    (energy terms, force directions, the optional groups: MuJoCo's flags, robustness) come from the files
+    that have rows, and every such file must have the same.
     """
     counts: dict[str, list[tuple[ObjectRow, int]]] = {s: [] for s in SPLITS}
     headers = []
@@ -237,15 +239,16 @@ def _grasp_sizes(inputs: BuildInputs, hand: str):
         counts[o.split].append((o, h["G"]))
     first = next((h for _, h in headers if h["G"]), headers[0][1])
     for path, h in headers:
-        for key, what in (("joint_names", "joints"), ("energy_terms", "energy terms"), ("directions", "force directions")):
+        for key, what in (("joint_names", "joints"), ("energy_terms", "energy terms"), ("directions", "force directions"),
+                          ("features", "optional results (mujoco/ group, robustness)")):
             if h[key] != first[key] and (h["G"] or key == "joint_names"):
                 raise InputError(path, key, f"the {what} {first[key]} (as in the other files of {hand})", h[key])
-    return first["joint_names"], first["energy_terms"], first["directions"], counts
+    return first["joint_names"], first["energy_terms"], first["directions"], first["features"], counts
 
 
 def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, progress: bool) -> ConfigReport:
-    joint_names, terms, directions, counts = _grasp_sizes(inputs, hand)
-    columns = columns_for(GRASPS, energy_terms=terms)
+    joint_names, terms, directions, features, counts = _grasp_sizes(inputs, hand)
+    columns = columns_for(GRASPS, energy_terms=terms, features=features)
     sizes = {"D": len(joint_names), "K": len(directions)}
     prov_opt, prov_filter, seeds, versions = _Distinct(), _Distinct(), _Distinct(), _Distinct()
     # provenance needs a pass over the attributes; they are small, read them first so every shard has it
@@ -268,7 +271,7 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
         prov_filter.add({k: v for k, v in fattrs.items() if k not in gattrs or gattrs[k] != v})
     meta = {
         **base_meta, "config": hand, "kind": GRASPS, "hand": hand, "sizes": sizes, "joint_names": joint_names,
-        "energy_terms": terms, "directions": directions,
+        "energy_terms": terms, "directions": directions, "features": features,
         "provenance": {"optimize_config": prov_opt.values(), "optimize_seed": seeds.values(),
                        "cedex_version_of_grasps": versions.values(), "filtered_attrs": prov_filter.values()},
     }
@@ -297,6 +300,7 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
                 "contact_index": fg.contact_index, "init_index": fg.init_index, "success": fg.success,
                 "success_strict": fg.success_strict, "displacement_m": fg.displacement_m,
                 "penetration_m": fg.penetration_m, "failure_reason": fg.failure_reason,
+                **fg.optional_columns(),
             }
             w.write(_table(columns, schema, data))
         report.files += w.close()

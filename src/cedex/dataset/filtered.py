@@ -9,6 +9,12 @@ contract's names (docs/design.md: the grasps file's ``wrist_pos``, ``wrist_quat_
 groups the audit shows: ``aligned/``, ``history/``, ``init/`` (copied from the grasps
 file), ``strict/`` and ``trajectory/`` (an object trajectory, when the physics test
 records one: ``trajectory/object_pos (G,T,3)``, ``trajectory/time_s (T)``).
+
+Optional columns (:func:`FilteredGrasps.optional_columns`): a file with the ``mujoco/``
+group gives ``success_mujoco``, ``success_strict_mujoco`` and the agreement of the two
+engines per profile (pybullet's flags are the contract's ``success`` / ``success_strict``,
+or ``pybullet/success*`` where ``success_rule`` is not pybullet); a file with
+``robustness (G)`` gives ``robustness``.
 """
 
 from __future__ import annotations
@@ -22,6 +28,7 @@ import numpy as np
 from ..errors import InputError
 from ..io.h5 import read_attr
 from ..io.h5read import open_h5
+from .columns import MUJOCO, ROBUSTNESS
 
 OPTIONAL_GROUPS = ("aligned", "history", "init", "strict", "trajectory")
 DEFAULT_DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -62,6 +69,31 @@ class FilteredGrasps:
             return list(DEFAULT_DIRECTIONS[: self.displacement_m.shape[1]])
         return [str(x) for x in (d if isinstance(d, list) else [d])]
 
+    def pybullet_success(self, strict: bool = False) -> np.ndarray:
+        """(G,) pybullet's flag of a profile: the contract's, unless ``success_rule`` made it another engine's."""
+        name = "pybullet/success_strict" if strict else "pybullet/success"
+        if name in self.extras:
+            return np.asarray(self.extras[name], bool)
+        return self.success_strict if strict else self.success
+
+    def optional_columns(self) -> dict[str, np.ndarray]:
+        """The optional dataset columns this file has (see :func:`.columns.optional_grasp_columns`), (G,) each."""
+        out: dict[str, np.ndarray] = {}
+        if "mujoco/success" in self.extras:
+            mj = np.asarray(self.extras["mujoco/success"], bool)
+            mj_strict = np.asarray(self.extras["mujoco/success_strict"], bool)
+            out.update(success_mujoco=mj, success_strict_mujoco=mj_strict,
+                       engines_agree=self.pybullet_success() == mj,
+                       engines_agree_strict=self.pybullet_success(strict=True) == mj_strict)
+        if "robustness" in self.extras:
+            out["robustness"] = np.asarray(self.extras["robustness"], np.float32)
+        return out
+
+
+def file_features(f: h5py.File) -> list[str]:
+    """The optional column groups (:data:`.columns.OPTIONAL_FEATURES`) an open filtered file has."""
+    return [n for n, ds in ((MUJOCO, "mujoco/success"), (ROBUSTNESS, "robustness")) if ds in f]
+
 
 def _strings(ds: h5py.Dataset) -> list[str]:
     arr = np.asarray(ds)
@@ -80,7 +112,8 @@ def _group(g: h5py.Group) -> dict:
 
 
 def filtered_header(path: str | Path) -> dict:
-    """Cheap facts of a filtered file (no array read): ``G``, ``K``, ``directions``, ``energy_terms``, ``joint_names``."""
+    """Cheap facts of a filtered file (no array read): ``G``, ``K``, ``directions``, ``energy_terms``, ``joint_names``,
+    ``features`` (its optional column groups)."""
     path = Path(path)
     if not path.exists():
         raise InputError(path, None, "an existing filtered grasps file", "no such file")
@@ -98,6 +131,7 @@ def filtered_header(path: str | Path) -> dict:
             "directions": [str(d) for d in (dirs if isinstance(dirs, list) else [dirs])],
             "energy_terms": sorted(f["energy_terms"].keys()) if "energy_terms" in f else [],
             "joint_names": [str(j) for j in read_attr(f, "joint_names")] if "joint_names" in f.attrs else None,
+            "features": file_features(f),
         }
 
 

@@ -216,3 +216,93 @@ def size_category(n: int) -> str:
         if n < b:
             return name
     return "n>1T"
+
+
+# ----------------------------------------------------------------------------- optional columns' tables
+
+#: (key, table header, decimals) of the engine agreement table: one row per (hand config, profile)
+AGREEMENT_COLUMNS = (
+    ("grasps", "grasps", 0),
+    ("pybullet_pct", "pybullet success (%)", 1),
+    ("mujoco_pct", "MuJoCo success (%)", 1),
+    ("agree_pct", "agreement (%)", 1),
+    ("only_pybullet", "held in pybullet only", 0),
+    ("only_mujoco", "held in MuJoCo only", 0),
+)
+#: (key, table header, decimals) of the robustness table: one row per hand config
+ROBUSTNESS_COLUMNS = (
+    ("grasps", "grasps", 0),
+    ("measured", "measured", 0),
+    ("mean", "mean robustness", 3),
+    ("robust_pct", "robustness 1 (%)", 1),
+)
+PROFILES = {"reference": ("success_mujoco", "engines_agree"), "strict": ("success_strict_mujoco", "engines_agree_strict")}
+
+
+@dataclass(frozen=True)
+class TableRow:
+    """One row of a checked card table: ``key`` (its leading text cells) and ``values`` (key -> number or None)."""
+
+    key: tuple[str, ...]
+    values: dict
+
+    def cells(self, columns) -> list[str]:
+        return list(self.key) + [format_stat(self.values[k], dec) for k, _, dec in columns]
+
+
+def _column_arrays(root: Path, config: str, names: list[str]) -> dict[str, np.ndarray] | None:
+    """The scalar columns ``names`` of a hand config over all its shards (None where its schema lacks one)."""
+    files = [f for fs in config_shards(root)[config].values() for f in sorted(fs)]
+    parts: dict[str, list] = {n: [] for n in names}
+    for rel in files:
+        pf = pq.ParquetFile(root / rel)
+        if any(n not in pf.schema_arrow.names for n in names):
+            return None
+        for i in range(pf.num_row_groups):
+            t = pf.read_row_group(i, columns=names)
+            for n in names:
+                parts[n].append(t[n].to_numpy(zero_copy_only=False))
+    return {n: np.concatenate(v) if v else np.zeros(0) for n, v in parts.items()}
+
+
+def _pct(count: int, total: int) -> float | None:
+    return 100.0 * count / total if total else None
+
+
+def engine_agreement(root: str | Path) -> list[TableRow]:
+    """Per hand config with MuJoCo's columns and profile: pybullet's and MuJoCo's success rates, the share of grasps
+    where they agree and the two kinds of disagreement. pybullet's flag is recovered from the columns
+    (``engines_agree`` is pybullet == MuJoCo), so it is right under every ``success_rule``."""
+    root = Path(root)
+    rows = []
+    for config in grasp_configs(root):
+        names = [c for pair in PROFILES.values() for c in pair]
+        cols = _column_arrays(root, config, names)
+        if cols is None:
+            continue
+        for profile, (mj_name, agree_name) in PROFILES.items():
+            mj, agree = cols[mj_name].astype(bool), cols[agree_name].astype(bool)
+            pb = agree == mj
+            g = len(mj)
+            rows.append(TableRow((config, profile), {
+                "grasps": g, "pybullet_pct": _pct(int(pb.sum()), g), "mujoco_pct": _pct(int(mj.sum()), g),
+                "agree_pct": _pct(int(agree.sum()), g), "only_pybullet": int((pb & ~mj).sum()),
+                "only_mujoco": int((mj & ~pb).sum())}))
+    return rows
+
+
+def robustness_table(root: str | Path) -> list[TableRow]:
+    """Per hand config with the ``robustness`` column: grasps, grasps it was measured on (finite), its mean over
+    those, and the share of them that held under every perturbation."""
+    root = Path(root)
+    rows = []
+    for config in grasp_configs(root):
+        cols = _column_arrays(root, config, ["robustness"])
+        if cols is None:
+            continue
+        r = cols["robustness"].astype(np.float64)
+        m = r[np.isfinite(r)]
+        rows.append(TableRow((config,), {"grasps": len(r), "measured": len(m),
+                                          "mean": float(m.mean()) if len(m) else None,
+                                          "robust_pct": _pct(int((m >= 1.0).sum()), len(m))}))
+    return rows

@@ -23,6 +23,11 @@ profile (prefix ``strict_`` for the strict one), ``mujoco/displacement_m (G,K)``
 contract's ``success`` / ``success_strict`` follow ``success_rule`` (pybullet's by
 default); under another rule ``pybullet/success`` and ``pybullet/success_strict``
 keep pybullet's.
+
+With ``sim.robustness.perturbations`` > 0 (:mod:`cedex.sim.robustness`; attribute
+``robustness_config``, JSON): ``robustness (G)`` float32, the share of the seeded
+perturbations under which the grasp still passes pybullet's reference test, in
+[0, 1]; NaN for grasps that fail the unperturbed reference test (not perturbed).
 """
 
 from __future__ import annotations
@@ -130,7 +135,7 @@ def read_filtered(path: str | Path, keys: GraspKeys | None = None) -> FilteredFi
         check_finite(path, "penetration_m", arr["penetration_m"], "grasp")  # q_after_close is NaN where not run
         attrs = {k: read_attr(f, k) for k in f.attrs}
         extras = {}
-        for name in ("close_displacement_m", "contacts_after_close", "touched"):
+        for name in ("close_displacement_m", "contacts_after_close", "touched", "robustness"):
             if name in f:
                 extras[name] = np.asarray(f[name])
         for group in ("strict", "trajectory", "mujoco", "pybullet"):
@@ -141,6 +146,10 @@ def read_filtered(path: str | Path, keys: GraspKeys | None = None) -> FilteredFi
     for name in ("strict/failure_reason", "mujoco/failure_reason", "mujoco/strict_failure_reason"):
         if name in extras:
             extras[name] = np.asarray([x.decode() if isinstance(x, bytes) else str(x) for x in extras[name].tolist()])
+    if "robustness" in extras:
+        r = extras["robustness"]
+        if r.shape != (G,) or r.dtype.kind != "f" or np.any((r < 0) | (r > 1)):
+            raise InputError(path, "robustness", f"shape ({G},) floats in [0, 1] or NaN", f"{r.dtype} {r.shape}")
     if "directions" in attrs and len(attrs["directions"]) != K:
         raise InputError(path, "displacement_m", f"one column per direction {attrs['directions']}", K)
     return FilteredFile(
