@@ -298,6 +298,15 @@ properties:
         description: "which engine decides success (both: held in both; mujoco needs it in engines)"
       mujoco_impratio: {type: number, minimum: 1, description: "MuJoCo's friction-to-normal impedance ratio (elliptic cones)"}
       mujoco_condim: {enum: [3, 4, 6], description: "MuJoCo's contact dimension (4: with torsional friction)"}
+      robustness:
+        type: object
+        additionalProperties: false
+        description: "a robustness label per held grasp: share of seeded perturbations still holding in pybullet (src/cedex/sim/robustness.py)"
+        properties:
+          perturbations: {type: integer, minimum: 0, maximum: 64, description: "perturbations per held grasp (0: no label)"}
+          wrist_shift: {type: number, minimum: 0, maximum: 0.005, description: "m the wrist moves, in a seeded random direction"}
+          mass_change: {type: number, minimum: 0, maximum: 0.9, description: "fraction of the mass added (even perturbations) or removed (odd)"}
+          seed: {$ref: "#/$defs/nonnegint"}
       reference: {$ref: "#/$defs/sim_profile"}
       strict: {$ref: "#/$defs/sim_profile"}
 

@@ -123,7 +123,7 @@ def _preshape(model: HandModel, posture: torch.Tensor, n: int, frac: float, nois
 def synthesize_object(record, config: SynthesisConfig, progress: bool = True) -> SynthesisResult:
     """Synthesise, test and convert human grasps of one object (an :class:`ObjectRecord`)."""
     from ..sim.hand_urdf import export_sim_urdfs
-    from ..sim.protocol import SimConfig
+    from ..sim.robustness import sim_settings
     from ..sim.run import filter_grasps
 
     t0 = time.perf_counter()
@@ -157,7 +157,7 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     G = len(types)
     grasps = GraspFile(pos, quat, q, np.zeros(G), {}, np.zeros(G, dtype=np.int64), np.arange(G), list(model.joint_names),
                        {"object_id": record.object_id, "hand": model.name}, {})
-    sim_cfg = SimConfig.from_dict(config.sim)
+    sim_cfg = sim_settings(config.sim)[0]  # no robustness labels for human-like grasps
     with tempfile.TemporaryDirectory(prefix="cedex-human-") as tmp:
         urdfs = export_sim_urdfs(model.tree, tmp, model.name, split=True)
         res = filter_grasps(model, record, grasps, sim_cfg, urdfs, workers=config.workers, progress=progress,

@@ -108,9 +108,10 @@ class PaperConfig:
         return _wrap(lambda: OptimizeConfig.from_dict(data, self.file))
 
     def sim_config(self):
-        from ..sim.protocol import SimConfig
+        """The physics test's settings (a ``robustness`` mapping is read and not used: the tables do not need it)."""
+        from ..sim.robustness import sim_settings
 
-        return _wrap(lambda: SimConfig.from_dict(dict(self.sim), self.file))
+        return _wrap(lambda: sim_settings(dict(self.sim), self.file)[0])
 
     def ingest_config(self):
 

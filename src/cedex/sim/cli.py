@@ -23,10 +23,11 @@ def register(sub) -> None:
 
 
 def _config(args):
+    """(SimConfig, RobustnessConfig) of ``--config`` and ``--set``."""
     from ..settings import stage_settings
-    from .protocol import SimConfig
+    from .robustness import sim_settings
 
-    return SimConfig.from_dict(stage_settings("sim", args.config, args.set), args.config)
+    return sim_settings(stage_settings("sim", args.config, args.set), args.config)
 
 
 def _run(args) -> int:
@@ -35,7 +36,8 @@ def _run(args) -> int:
     from .run import run_filter
 
     torch.set_num_threads(1)
-    run_filter(args.hand, args.grasps, args.object, args.out, _config(args), workers=args.workers, urdf=args.urdf,
-               progress=not args.no_progress, trajectory=args.trajectory)
+    config, robustness = _config(args)
+    run_filter(args.hand, args.grasps, args.object, args.out, config, workers=args.workers, urdf=args.urdf,
+               progress=not args.no_progress, trajectory=args.trajectory, robustness=robustness)
     print(args.out)
     return 0

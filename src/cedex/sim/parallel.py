@@ -82,55 +82,62 @@ def _init_worker(hand: HandAsset, record, config: SimConfig, engine: str = "pybu
     _WORLD = make_world(engine, hand, record, config)
 
 
-def _simulate(world, pos, quat_xyzw, q, trajectory: bool = False) -> tuple[Outcome, ...]:
-    """Both profiles of one grasp (the reference one with its trajectory when asked); Python's cyclic
-    GC paused meanwhile (pybullet's calls make many short-lived tuples, and collections cost a few %
-    of the run; no cycles are made here)."""
+def selected_profiles(config: SimConfig, names: tuple[str, ...] | None) -> tuple:
+    """The config's profiles named in ``names`` (all of them for None), in the config's order."""
+    return tuple(p for p in config.profiles if names is None or p.name in names)
+
+
+def _simulate(world, pos, quat_xyzw, q, trajectory: bool = False, names: tuple[str, ...] | None = None
+              ) -> tuple[Outcome, ...]:
+    """The profiles of one grasp (both, or those in ``names``; the reference one with its trajectory when
+    asked); Python's cyclic GC paused meanwhile (pybullet's calls make many short-lived tuples, and
+    collections cost a few % of the run; no cycles are made here)."""
     enabled = gc.isenabled()
     gc.disable()
     try:
         return tuple(run_six_direction(world, pos, quat_xyzw, q, prof, trajectory=trajectory and k == 0)
-                     for k, prof in enumerate(world.config.profiles))
+                     for k, prof in enumerate(selected_profiles(world.config, names)))
     finally:
         if enabled:
             gc.enable()
 
 
 def _grasp_task(task) -> tuple[int, tuple[Outcome, ...]]:
-    i, pos, quat_xyzw, q, trajectory = task
-    return i, _simulate(_WORLD, pos, quat_xyzw, q, trajectory)
+    i, pos, quat_xyzw, q, trajectory, names = task
+    return i, _simulate(_WORLD, pos, quat_xyzw, q, trajectory, names)
 
 
 # ----------------------------------------------------------------------------- caller side
 def simulate_grasps(hand: HandAsset, record, wrist_pos: np.ndarray, wrist_quat_wxyz: np.ndarray, q: np.ndarray,
                     config: SimConfig, workers: int = 1, skip: np.ndarray | None = None,
                     progress: bool = True, desc: str = "physics test", trajectory: bool = False,
-                    engine: str = "pybullet") -> dict[str, ProfileResults]:
+                    engine: str = "pybullet", profiles: tuple[str, ...] | None = None) -> dict[str, ProfileResults]:
     """Run the six-direction test of every grasp under both profiles in ``engine`` (pybullet or mujoco).
 
     wrist_pos (G,3), wrist_quat_wxyz (G,4), q (G,D) in the object frame; ``skip``
     (G,) marks grasps not to simulate (they fail with reason ``penetration``);
     ``trajectory`` records the reference profile's trajectories (NaN for skipped grasps).
-    Returns ``{"reference": ..., "strict": ...}``.
+    Returns ``{"reference": ..., "strict": ...}`` (only the profiles named in ``profiles``, when given).
     """
     from tqdm import tqdm
 
     G = len(wrist_pos)
     skip = np.zeros(G, dtype=bool) if skip is None else np.asarray(skip, dtype=bool)
     quat_xyzw = wxyz_to_xyzw(np.asarray(wrist_quat_wxyz, dtype=np.float64))
-    tasks = [(i, np.asarray(wrist_pos[i], np.float64), quat_xyzw[i], np.asarray(q[i], np.float64), trajectory)
+    tasks = [(i, np.asarray(wrist_pos[i], np.float64), quat_xyzw[i], np.asarray(q[i], np.float64), trajectory, profiles)
              for i in range(G) if not skip[i]]
+    run = selected_profiles(config, profiles)
     n_dir, dof = len(config.directions), hand.dof
     outcomes: list[tuple[Outcome, ...] | None] = [None] * G
     for i in np.flatnonzero(skip):
-        outcomes[i] = tuple(Outcome.not_simulated(PENETRATION, n_dir, dof) for _ in config.profiles)
+        outcomes[i] = tuple(Outcome.not_simulated(PENETRATION, n_dir, dof) for _ in run)
     workers = max(1, min(int(workers), len(tasks))) if tasks else 1
     bar = tqdm(total=G, desc=desc, unit="grasp", disable=not progress, initial=int(skip.sum()))
     try:
         if workers == 1 or len(tasks) <= 1:
             with make_world(engine, hand, record, config) as world:
-                for i, pos, qt, qq, tr in tasks:
-                    outcomes[i] = _simulate(world, pos, qt, qq, tr)
+                for i, pos, qt, qq, tr, names in tasks:
+                    outcomes[i] = _simulate(world, pos, qt, qq, tr, names)
                     bar.update(1)
         else:
             ctx = mp.get_context("spawn")
@@ -142,6 +149,6 @@ def simulate_grasps(hand: HandAsset, record, wrist_pos: np.ndarray, wrist_quat_w
     finally:
         bar.close()
     out = {}
-    for k, prof in enumerate(config.profiles):
+    for k, prof in enumerate(run):
         out[prof.name] = ProfileResults.collect([o[k] for o in outcomes], n_dir, dof, config)
     return out

@@ -5,7 +5,8 @@ initial penetration and the object points it touches, runs the six-direction
 test under the reference and strict profiles in every engine of
 ``sim.engines`` (pybullet, and MuJoCo beside it), and writes the filtered file:
 the pybullet results in the contract's datasets, MuJoCo's under ``mujoco/``,
-``success`` / ``success_strict`` by ``sim.success_rule``.
+``success`` / ``success_strict`` by ``sim.success_rule``; with ``sim.robustness``
+also each held grasp's ``robustness`` (:mod:`.robustness`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ from .hand_urdf import export_sim_urdfs
 from .parallel import ProfileResults, simulate_grasps
 from .penetration import initial_penetration, touched_points
 from .protocol import SimConfig
+from .robustness import RobustnessConfig, grasp_robustness
 from .six_direction import failure_reasons
 from .world import HandAsset
 
@@ -67,7 +69,7 @@ def filter_grasps(model, record, grasps: GraspFile, config: SimConfig, urdf, wor
     ``urdf``: the hand's URDF, or the list from :func:`.hand_urdf.export_sim_urdfs`.
     """
     t0 = time.perf_counter()
-    quat = grasps.wrist_quat_wxyz / np.linalg.norm(grasps.wrist_quat_wxyz, axis=1, keepdims=True)
+    quat = unit_quats(grasps)
     sdf = record.sdf(model.tensor_args)
     pen = initial_penetration(model, sdf, grasps.wrist_pos, quat, grasps.q)
     touched = touched_points(model, record.points, grasps.wrist_pos, quat, grasps.q, config.contact_distance)
@@ -79,6 +81,11 @@ def filter_grasps(model, record, grasps: GraspFile, config: SimConfig, urdf, wor
                                  progress=progress, desc=f"{desc} [{e}]", engine=e)
               for e in config.engines if e != "pybullet"}
     return FilterResult(pen, touched, profiles, time.perf_counter() - t0, others, config.success_rule)
+
+
+def unit_quats(grasps: GraspFile) -> np.ndarray:
+    """(G, 4) the grasps' wrist quaternions (w, x, y, z), normalised."""
+    return grasps.wrist_quat_wxyz / np.linalg.norm(grasps.wrist_quat_wxyz, axis=1, keepdims=True)
 
 
 def engine_extras(engine: str, profiles: dict[str, ProfileResults]) -> dict[str, np.ndarray]:
@@ -110,14 +117,16 @@ def engine_attrs(config: SimConfig) -> dict:
 
 def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Path, out: str | Path,
                config: SimConfig | None = None, workers: int = 1, urdf=None,
-               progress: bool = True, trajectory: bool = False) -> FilterResult:
+               progress: bool = True, trajectory: bool = False,
+               robustness: RobustnessConfig | None = None) -> FilterResult:
     """``cedex filter``: read, check, test, write ``out`` (atomically, deterministic bytes).
 
     ``urdf``: None exports the hand from its spec, one body per finger chain
     (:func:`.hand_urdf.export_sim_urdfs`); or a URDF path (one body; e.g. from
     ``cedex hands export-urdf``); or the list of URDFs of a split export.
     ``trajectory`` adds ``trajectory/{object_pos (G,T,3), object_quat_wxyz (G,T,4), q (G,T,D), time_s (T)}``
-    of the reference profile (for audit recordings).
+    of the reference profile (for audit recordings). ``robustness`` with perturbations adds
+    ``robustness (G)`` (NaN where the reference test failed) and the ``robustness_config`` attribute.
     """
     from ..hands.model import HandModel
     from ..objects.record import ObjectRecord
@@ -136,6 +145,11 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
                 if not Path(u).exists():
                     raise InputError(u, None, "an existing hand URDF (from cedex hands export-urdf)", "no such file")
         res = filter_grasps(model, record, grasps, config, urdf, workers, progress, desc, trajectory)
+        labels = None
+        if robustness is not None and robustness.enabled:
+            labels = grasp_robustness(HandAsset.from_model(model, urdf, config), record, grasps.wrist_pos,
+                                      unit_quats(grasps), grasps.q, res.profiles["reference"].success, config,
+                                      robustness, workers, progress)
     ref, strict = res.profiles["reference"], res.profiles["strict"]
     import pybullet
 
@@ -153,6 +167,8 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
     if config.success_rule != "pybullet":  # the contract's success is then not pybullet's: keep pybullet's too
         extras["pybullet/success"] = ref.success
         extras["pybullet/success_strict"] = strict.success
+    if labels is not None:
+        extras["robustness"] = labels
     if ref.trajectory is not None:
         extras.update({f"trajectory/{k}": v for k, v in ref.trajectory.items()})
         extras["trajectory/time_s"] = np.arange(ref.trajectory["object_pos"].shape[1]) * config.time_step
@@ -172,6 +188,7 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
             "sim_config": json.dumps(config.to_dict(), sort_keys=True),
             "sim_engine": f"pybullet (API {pybullet.getAPIVersion()})",
             **engine_attrs(config),
+            **({"robustness_config": json.dumps(robustness.to_dict(), sort_keys=True)} if labels is not None else {}),
         },
     )
     G = len(res.penetration_m)
