@@ -41,6 +41,11 @@ def test_schema_bounds():
     for bad in ({"perturbations": 100}, {"wrist_shift": -1e-3}, {"mass_change": 2.0}, {"size": 1}):
         with pytest.raises(InputError):
             validate_section("sim", {"robustness": bad}, "c.yaml")
+    from cedex.settings import stage_settings
+
+    assert sim_settings(stage_settings("sim", None, ["robustness.perturbations=3"]))[1].perturbations == 3
+    with pytest.raises(InputError, match=r"sim\.robustness\.perturbations.*<= 64"):
+        stage_settings("sim", None, ["robustness.perturbations=300"])
 
 
 def test_perturbations_are_seeded_per_grasp():
