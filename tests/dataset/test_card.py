@@ -187,7 +187,8 @@ def test_edited_agreement_fails(copy, capsys):
     _edit(copy, "| gripper2 | 12 | 8 |", "| gripper2 | 12 | 7 |")
     rc, err = _check(copy, capsys)
     assert rc == 1
-    assert "engine agreement table: config 'gripper2', profile 'strict', column 'agreement (%)': the card says 12.5" in err
+    assert ("engine agreement table: config 'gripper2', profile 'strict', column 'agreement (%)': "
+            "the card says 12.5") in err
     assert "robustness table: config 'gripper2', column 'measured': the card says 7, the data gives 8" in err
 
 

@@ -245,3 +245,26 @@ def test_mixed_optional_results_are_named(fake_tree, tmp_path):
         del f["robustness"]
     with pytest.raises(InputError, match=r"cylinder_s\.h5.*features.*robustness"):
         build_dataset(results, fake_tree / "objects.tsv", tmp_path / "dataset", progress=False)
+
+
+def test_stats_stage_reports_the_engines_and_robustness(fake_tree):
+    """``results/stats/{hand}.json``: MuJoCo's rates, the agreement and the robustness label, pooled over the
+    files that have them (gripper2's), recounted here; absent for leap."""
+    from cedex.io.filtered import read_filtered
+
+    files = [read_filtered(fake_tree / "results" / "filtered" / "gripper2" / f"{o}.h5") for o in OBJECTS]
+    stats = json.loads((fake_tree / "results" / "stats" / "gripper2.json").read_text())
+    pb = np.concatenate([f.success for f in files])
+    mj = np.concatenate([f.extras["mujoco/success"] for f in files])
+    pb_s = np.concatenate([f.success_strict for f in files])
+    mj_s = np.concatenate([f.extras["mujoco/success_strict"] for f in files])
+    e = stats["engines"]
+    assert e["files"] == 2 and e["n_grasps"] == len(pb)
+    assert e["mujoco_success_rate"] == pytest.approx(mj.mean()) and e["agreement"] == pytest.approx((pb == mj).mean())
+    assert e["pybullet_success_rate_strict"] == pytest.approx(pb_s.mean())
+    assert e["agreement_strict"] == pytest.approx((pb_s == mj_s).mean())
+    r = np.concatenate([f.extras["robustness"] for f in files]).astype(np.float64)
+    assert stats["robustness"]["measured"] == int(pb.sum()) == np.isfinite(r).sum()
+    assert stats["robustness"]["mean"] == pytest.approx(np.nanmean(r))
+    leap = json.loads((fake_tree / "results" / "stats" / "leap.json").read_text())
+    assert "engines" not in leap and "robustness" not in leap

@@ -55,8 +55,8 @@ def test_perturbations_are_seeded_per_grasp():
     np.testing.assert_array_equal(factors, [1.2, 0.8, 1.2, 0.8, 1.2])
     again, _ = perturbations(cfg, "leap", "cube_m", 7)
     np.testing.assert_array_equal(shifts, again)
-    for other in (perturbations(cfg, "leap", "cube_m", 8)[0], perturbations(replace(cfg, seed=4), "leap", "cube_m", 7)[0],
-                  perturbations(cfg, "allegro", "cube_m", 7)[0]):
+    for other in (perturbations(cfg, "leap", "cube_m", 8)[0], perturbations(cfg, "allegro", "cube_m", 7)[0],
+                  perturbations(replace(cfg, seed=4), "leap", "cube_m", 7)[0]):
         assert not np.allclose(other, shifts)
     assert perturbations(replace(cfg, perturbations=3), "leap", "cube_m", 7)[0].tolist() == shifts[:3].tolist()
 

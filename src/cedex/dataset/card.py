@@ -343,8 +343,8 @@ def card_context(root: Path, stats_dir: Path | None, *, license: str, pretty_nam
         "columns_end": COLUMNS_END,
         "stats_begin": STATS_BEGIN,
         "stats_end": STATS_END,
-        "tables": {t: _table_context(table, rows) for t, table, rows in (
-            ("agreement", AGREEMENT_TABLE, engine_agreement(root)), ("robustness", ROBUSTNESS_TABLE, robustness_table(root)))},
+        "tables": {"agreement": _table_context(AGREEMENT_TABLE, engine_agreement(root)),
+                   "robustness": _table_context(ROBUSTNESS_TABLE, robustness_table(root))},
         "robustness_settings": _robustness_settings(infos),
         "mujoco_hands": [h.name for h in hands if MUJOCO in h.meta.get("features", [])],
         "robustness_hands": [h.name for h in hands if ROBUSTNESS in h.meta.get("features", [])],

@@ -69,22 +69,16 @@ class FilteredGrasps:
             return list(DEFAULT_DIRECTIONS[: self.displacement_m.shape[1]])
         return [str(x) for x in (d if isinstance(d, list) else [d])]
 
-    def pybullet_success(self, strict: bool = False) -> np.ndarray:
-        """(G,) pybullet's flag of a profile: the contract's, unless ``success_rule`` made it another engine's."""
-        name = "pybullet/success_strict" if strict else "pybullet/success"
-        if name in self.extras:
-            return np.asarray(self.extras[name], bool)
-        return self.success_strict if strict else self.success
-
     def optional_columns(self) -> dict[str, np.ndarray]:
         """The optional dataset columns this file has (see :func:`.columns.optional_grasp_columns`), (G,) each."""
+        from ..io.filtered import engine_flags
+
         out: dict[str, np.ndarray] = {}
-        if "mujoco/success" in self.extras:
-            mj = np.asarray(self.extras["mujoco/success"], bool)
-            mj_strict = np.asarray(self.extras["mujoco/success_strict"], bool)
-            out.update(success_mujoco=mj, success_strict_mujoco=mj_strict,
-                       engines_agree=self.pybullet_success() == mj,
-                       engines_agree_strict=self.pybullet_success(strict=True) == mj_strict)
+        flags = engine_flags(self.success, self.success_strict, self.extras)
+        if flags is not None:
+            out.update(success_mujoco=flags["mujoco"], success_strict_mujoco=flags["mujoco_strict"],
+                       engines_agree=flags["pybullet"] == flags["mujoco"],
+                       engines_agree_strict=flags["pybullet_strict"] == flags["mujoco_strict"])
         if "robustness" in self.extras:
             out["robustness"] = np.asarray(self.extras["robustness"], np.float32)
         return out

@@ -236,7 +236,9 @@ ROBUSTNESS_COLUMNS = (
     ("mean", "mean robustness", 3),
     ("robust_pct", "robustness 1 (%)", 1),
 )
-PROFILES = {"reference": ("success_mujoco", "engines_agree"), "strict": ("success_strict_mujoco", "engines_agree_strict")}
+#: profile -> (MuJoCo's flag, the agreement column)
+PROFILES = {"reference": ("success_mujoco", "engines_agree"),
+            "strict": ("success_strict_mujoco", "engines_agree_strict")}
 
 
 @dataclass(frozen=True)

@@ -69,6 +69,18 @@ class FilteredFile:
         return list(self.attrs.get("directions", []))
 
 
+def engine_flags(success: np.ndarray, success_strict: np.ndarray, extras: dict) -> dict[str, np.ndarray] | None:
+    """Both engines' flags of a filtered file with the ``mujoco/`` group (None without it): ``pybullet``,
+    ``pybullet_strict``, ``mujoco``, ``mujoco_strict``, (G,) bool each. pybullet's are the contract's
+    ``success`` / ``success_strict``, or ``pybullet/success*`` where ``success_rule`` made those another engine's."""
+    if "mujoco/success" not in extras:
+        return None
+    return {"pybullet": np.asarray(extras.get("pybullet/success", success), bool),
+            "pybullet_strict": np.asarray(extras.get("pybullet/success_strict", success_strict), bool),
+            "mujoco": np.asarray(extras["mujoco/success"], bool),
+            "mujoco_strict": np.asarray(extras["mujoco/success_strict"], bool)}
+
+
 def _copy(src: h5py.Group, dst: h5py.Group, skip: set[str]) -> None:
     """Copy every dataset, group and attribute of ``src`` (deterministic bytes via cedex.io.h5)."""
     write_attrs(dst, {k: read_attr(src, k) for k in src.attrs})

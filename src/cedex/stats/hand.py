@@ -13,7 +13,7 @@ import numpy as np
 from .. import metrics as M
 from ..errors import InputError
 from ..io.atomic import write_text_atomic
-from ..io.filtered import FilteredFile, read_filtered
+from ..io.filtered import FilteredFile, engine_flags, read_filtered
 from ..io.grasps import GraspKeys
 from .reference import SOURCE, reference_success
 
@@ -91,6 +91,7 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
         }
     success = np.concatenate([f.success for _, f in files])
     strict = np.concatenate([f.success_strict for _, f in files])
+    extra = {"engines": _engines(files), "robustness": _robustness(files)}
     pooled = M.pooled_diversity(sets, joint_names, ddof)
     ref = reference_success(hand)
     out = {
@@ -115,6 +116,7 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
         "failure_reasons": dict(sorted(reasons.items())),
         "objects": objects,
         "reference": {"success_rate": ref, "source": SOURCE} if ref is not None else None,
+        **{k: v for k, v in extra.items() if v is not None},
         "definitions": {
             "success_rate": "successful grasps / grasps, all objects pooled (reference profile; _strict: strict profile)",
             "diversity": "sample std (ddof=%d) over the successful grasps of all objects pooled, of each of "
@@ -123,9 +125,38 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
             "coverage": "per object, fraction of its surface points within contact_distance of the hand of at "
                         "least one successful grasp; mean over objects",
             "penetration_m": "per grasp, max over hand surface points of -SDF of the object at the grasp pose (>= 0)",
+            "engines": "the files with MuJoCo's results pooled: each engine's success rate and the share of grasps "
+                       "where the two flags agree, per profile",
+            "robustness": "the files with the label pooled: grasps it was measured on (held in pybullet's reference "
+                          "test), its mean over them and the share of them with robustness 1",
         },
     }
     return _clean(out)
+
+
+def _engines(files: list[tuple[Path, FilteredFile]]) -> dict | None:
+    """pybullet vs MuJoCo over the files that have MuJoCo's flags (None when none has)."""
+    flags = [fl for _, f in files if (fl := engine_flags(f.success, f.success_strict, f.extras)) is not None]
+    if not flags:
+        return None
+    cat = {k: np.concatenate([fl[k] for fl in flags]) for k in flags[0]}
+    out = {"files": len(flags), "n_grasps": int(cat["mujoco"].size)}
+    for suffix in ("", "_strict"):
+        pb, mj = cat["pybullet" + suffix], cat["mujoco" + suffix]
+        out.update({f"pybullet_success_rate{suffix}": M.success_rate(pb),
+                    f"mujoco_success_rate{suffix}": M.success_rate(mj), f"agreement{suffix}": M.success_rate(pb == mj)})
+    return out
+
+
+def _robustness(files: list[tuple[Path, FilteredFile]]) -> dict | None:
+    """The robustness label over the files that have it (None when none has)."""
+    labels = [f.extras["robustness"] for _, f in files if "robustness" in f.extras]
+    if not labels:
+        return None
+    r = np.concatenate(labels).astype(np.float64)
+    m = r[np.isfinite(r)]
+    return {"files": len(labels), "measured": int(m.size), "mean": float(m.mean()) if m.size else None,
+            "share_robust": float((m >= 1.0).mean()) if m.size else None}
 
 
 def write_hand_stats(hand: str, filtered_paths, out: str | Path, ddof: int = 1) -> dict:
