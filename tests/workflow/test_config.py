@@ -122,7 +122,10 @@ def test_schema_matches_the_stage_settings():
     props = SCHEMA["properties"]
     assert _schema_keys(props["optimize"]) == _fields(OptimizeConfig)
     assert _schema_keys(props["optimize"]["properties"]["weights"]) == _fields(EnergyWeights)
-    assert _schema_keys(props["sim"]) == _fields(SimConfig)
+    from cedex.sim.robustness import SECTION, RobustnessConfig
+
+    assert _schema_keys(props["sim"]) == _fields(SimConfig) | {SECTION}  # split off by sim.robustness.sim_settings
+    assert _schema_keys(props["sim"]["properties"][SECTION]) == _fields(RobustnessConfig)
     assert _schema_keys(props["sim"]["properties"]["drive"]) == _fields(DriveConfig)
     assert _schema_keys(SCHEMA["$defs"]["sim_profile"]) == _fields(SimProfile) - {"name"}
     contact = props["contact"]["properties"]
