@@ -12,6 +12,7 @@ Built once per test session (:func:`fake_results`), in a session temp folder.
 
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from types import SimpleNamespace
 
@@ -92,6 +93,7 @@ def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, traje
     ``trajectory`` (gripper2) also MuJoCo's flags (``mujoco/``, disagreeing on some grasps of each
     profile) and ``robustness`` (NaN on the grasps that fail)."""
     from cedex.io.filtered import write_filtered as write
+    from cedex.sim.robustness import RobustnessConfig
 
     with h5py.File(grasps_path, "r") as src:
         G, D = src["q"].shape
@@ -117,7 +119,8 @@ def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, traje
         attrs={"filter_hand": grasps_path.parent.name, "filter_object_id": grasps_path.stem,
                "directions": ["+x", "-x", "+y", "-y", "+z", "-z"], "displacement_threshold": 0.02,
                "contact_distance": 0.005, "failure_reasons": ["", "displaced +x", "penetration"],
-               "sim_config": '{"friction": 3.0, "force_fraction": 0.5, "time_step": 0.01}', "sim_engine": "fake"},
+               "sim_config": '{"friction": 3.0, "force_fraction": 0.5, "time_step": 0.01}', "sim_engine": "fake",
+               **({"robustness_config": json.dumps(RobustnessConfig(perturbations=4).to_dict())} if trajectory else {})},
     )
 
 

@@ -176,6 +176,7 @@ def test_agreement_and_robustness_tables_match_the_columns(dataset_dir):
     assert row[0] == "gripper2"
     assert [float(c) for c in row[1:]] == pytest.approx([len(rob), len(m), m.mean(), 100 * (m == 1).mean()], abs=5e-4)
     assert "Robustness** (`gripper2`)" in text and "get NaN" in text
+    assert "Settings recorded: 4 perturbations, wrist shift 0.5 mm,\n   mass ±20 %, seed 0." in text
 
 
 def test_edited_agreement_fails(copy, capsys):
