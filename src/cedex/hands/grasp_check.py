@@ -91,6 +91,7 @@ def check_section(checks: list[GraspCheck], settings: GraspCheckSettings) -> lis
         lines.append(f"| {c.object_id} | {c.grasps} | {c.held} ({100 * c.rate:.0f} %) | {c.held_strict} |")
     total = sum(c.grasps for c in checks)
     held = sum(c.held for c in checks)
-    lines += ["", f"{held} of {total} grasps hold. The built-in hands hold 50-80 % of such grasps; far fewer "
-              "points at the palm frame, the approach direction or the closing directions.", ""]
+    lines += ["", f"{held} of {total} grasps hold (for comparison, the built-in Allegro spec with the default "
+              "settings: 11 of 16, sphere 3 and cube 8 of 8). Far fewer points at the palm frame, the approach "
+              "direction or the closing directions.", ""]
     return lines
