@@ -39,11 +39,15 @@ def test_key_follows_the_inputs_bytes_and_the_command(tmp_path):
 def test_restore_copies_and_forget_empties(tmp_path):
     out = tmp_path / "out.h5"
     out.write_bytes(b"result")
+    report = tmp_path / "out.json"
+    report.write_text("{}")
     cache = ShardCache(tmp_path / "cache")
-    cache.keep("k", out)
+    cache.keep("k", [out, report])
     out.unlink()  # what Snakemake does to the outputs of a failed job
-    assert not cache.restore("other", out) and not out.exists()
-    assert cache.restore("k", out) and out.read_bytes() == b"result"
+    report.unlink()
+    assert not cache.restore("other", [out]) and not out.exists()
+    assert not cache.restore("k", [out, report, tmp_path / "third"])  # an entry restores whole or not at all
+    assert cache.restore("k", [out, report]) and out.read_bytes() == b"result" and report.read_text() == "{}"
     cache.forget(["k"])
     assert not (tmp_path / "cache").exists()
 
@@ -66,7 +70,7 @@ def test_failed_object_keeps_the_others_for_the_rerun(valid, tmp_path, capsys):
     assert "1 of 3 objects failed" in err and str(outs[1]) in err
     assert outs[0].is_file() and outs[2].is_file() and not outs[1].exists()  # the third ran after the failure
     first = {i: outs[i].read_bytes() for i in (0, 2)}
-    assert len(list(cache.glob("*.h5"))) == 2
+    assert len(list(cache.glob("*.0"))) == 2
     for o in outs:
         o.unlink(missing_ok=True)  # Snakemake deletes a failed job's outputs
 

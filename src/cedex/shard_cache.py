@@ -46,42 +46,44 @@ def entry_key(argv: Sequence[str], inputs: Iterable[str | Path]) -> str:
 
 
 class ShardCache:
-    """Entries ``DIR/KEY.h5``: the finished file of one object of a shard job."""
+    """Entries ``DIR/KEY.N``: the finished files of one object of a shard job (N-th output)."""
 
     def __init__(self, folder: str | Path):
         self.folder = Path(folder)
 
-    def path(self, key: str) -> Path:
-        return self.folder / f"{key}.h5"
+    def path(self, key: str, n: int = 0) -> Path:
+        return self.folder / f"{key}.{n}"
 
-    def restore(self, key: str, out: str | Path) -> bool:
-        """Copy the entry to ``out`` (atomically) when there is one; whether there was."""
-        src = self.path(key)
-        if not src.is_file():
+    def restore(self, key: str, outs: Sequence[str | Path]) -> bool:
+        """Copy the entry's files to ``outs`` (each atomically) when it has them all; whether it had."""
+        if not all(self.path(key, n).is_file() for n in range(len(outs))):
             return False
-        out = Path(out)
-        out.parent.mkdir(parents=True, exist_ok=True)
-        tmp = out.with_name(f".{out.name}.restore")
-        shutil.copyfile(src, tmp)
-        os.replace(tmp, out)
+        for n, out in enumerate(outs):
+            out = Path(out)
+            out.parent.mkdir(parents=True, exist_ok=True)
+            tmp = out.with_name(f".{out.name}.restore")
+            shutil.copyfile(self.path(key, n), tmp)
+            os.replace(tmp, out)
         return True
 
-    def keep(self, key: str, out: str | Path) -> None:
-        """Keep a finished output (a hard link where the file system allows, else a copy)."""
+    def keep(self, key: str, outs: Sequence[str | Path]) -> None:
+        """Keep an object's finished outputs (hard links where the file system allows, else copies)."""
         self.folder.mkdir(parents=True, exist_ok=True)
-        dst = self.path(key)
-        tmp = dst.with_name(f".{dst.name}.tmp")
-        tmp.unlink(missing_ok=True)
-        try:
-            os.link(out, tmp)
-        except OSError:
-            shutil.copyfile(out, tmp)
-        os.replace(tmp, dst)
+        for n, out in enumerate(outs):
+            dst = self.path(key, n)
+            tmp = dst.with_name(f".{dst.name}.tmp")
+            tmp.unlink(missing_ok=True)
+            try:
+                os.link(out, tmp)
+            except OSError:
+                shutil.copyfile(out, tmp)
+            os.replace(tmp, dst)
 
     def forget(self, keys: Iterable[str]) -> None:
         """Drop these entries (the shard finished: its outputs are Snakemake's again)."""
         for k in keys:
-            self.path(k).unlink(missing_ok=True)
+            for p in self.folder.glob(f"{k}.*"):
+                p.unlink(missing_ok=True)
         try:
             self.folder.rmdir()  # only when empty
         except OSError:

@@ -50,6 +50,7 @@ OBJECT_LIST = config["objects"]
 OBJECTS = {e.object_id: e for e in _read_objects(OBJECT_LIST)}
 OBJECT_IDS = sorted(OBJECTS)
 TRAIN_OBJECTS = [o for o in OBJECT_IDS if OBJECTS[o].split == "train"]
+TRAIN_SET = set(TRAIN_OBJECTS)
 HANDS = list(config["hands"])  # a list of names, or a mapping name -> spec or model file (or null)
 if len(set(HANDS)) != len(HANDS):
     raise WorkflowError(f"config 'hands': each hand once, got {HANDS}")
@@ -97,6 +98,14 @@ def contact_file(o):
 
 def grasps_file(hand, o):
     return f"{RESULTS}/grasps/{hand}/{o}.h5"
+
+
+def human_contact_file(o):
+    return f"{RESULTS}/human_contacts/{o}.h5"
+
+
+def human_report_file(o):
+    return f"{RESULTS}/human_contacts/{o}.json"
 
 
 def filtered_file(hand, o):
@@ -260,7 +269,7 @@ def contact_training_inputs(wildcards):
         return [f"{RESULTS}/contact_model/synthetic"]
     if not TRAIN_OBJECTS:
         raise WorkflowError("contact.checkpoint: trained needs at least one object with split 'train'")
-    return [f"{RESULTS}/human_contacts/{o}.h5" for o in TRAIN_OBJECTS]
+    return [human_contact_file(o) for o in TRAIN_OBJECTS]
 
 
 # ---------------------------------------------------------------------------- audit sample

@@ -23,29 +23,39 @@ rule stage_config:
         "../scripts/stage_config.py"
 
 
-rule human_synthesize:
-    """Human-hand grasps on one training object -> its human contact file."""
-    input:
-        obj=f"{RESULTS}/objects/{{object}}.h5",
-        settings=stage_config("human"),
-    output:
-        contacts=f"{RESULTS}/human_contacts/{{object}}.h5",
-        report=f"{RESULTS}/human_contacts/{{object}}.json",
-    log:
-        f"{LOGS}/human_synthesize/{{object}}.log",
-    benchmark:
-        f"{BENCHMARKS}/human_synthesize/{{object}}.tsv"
-    params:
-        seed=SEED,
-    threads: THREADS["human"]
-    resources:
-        **stage_resources("human", mem_mb=3000, runtime=60),
-    conda:
-        "../envs/cedex.yaml"
-    shell:
-        "cedex human synthesize --object {input.obj} --out {output.contacts} --config {input.settings} "
-        "--split train --seed {params.seed} --workers {threads} --threads 1 --report {output.report} "
-        "--no-progress > {log} 2>&1"
+for _shard, _objs in SHARDS.items():
+    _train = [o for o in _objs if o in TRAIN_SET]
+    if not _train:
+        continue
+
+    rule:
+        """Human-hand grasps on the train objects of a shard -> their human contact files, in one
+        process (the hand models are built once per shard)."""
+        name:
+            f"human_synthesize_{_shard}"
+        input:
+            objs=[object_file(o) for o in _train],
+            settings=stage_config("human"),
+        output:
+            contacts=[human_contact_file(o) for o in _train],
+            reports=[human_report_file(o) for o in _train],
+        log:
+            f"{LOGS}/human_synthesize/{_shard}.log",
+        benchmark:
+            f"{BENCHMARKS}/human_synthesize/{_shard}.tsv"
+        params:
+            seed=SEED,
+            script=str(SCRIPTS / "shard.py"),
+            cache=shard_cache(f"human_synthesize_{_shard}"),
+        threads: THREADS["human"]
+        resources:
+            **stage_resources("human", mem_mb=3000, runtime=60 * len(_train)),
+        conda:
+            "../envs/cedex.yaml"
+        shell:
+            "python {params.script} human --config {input.settings} --seed {params.seed} --workers {threads} "
+            "--threads 1 --cache {params.cache} --object {input.objs} --out {output.contacts} "
+            "--report {output.reports} > {log} 2>&1"
 
 
 rule contact_synthetic:

@@ -6,9 +6,11 @@
         --object O1.h5 O2.h5 --contacts C1.h5 C2.h5 --out G1.h5 G2.h5
     python shard.py filter --hand H --config CFG [--workers N] [--trajectory F1.h5] \
         --object O1.h5 O2.h5 --grasps G1.h5 G2.h5 --out F1.h5 F2.h5
+    python shard.py human --config CFG --seed S [--workers N] \
+        --object O1.h5 O2.h5 --out H1.h5 H2.h5 --report R1.json R2.json
 
 The i-th object goes with the i-th contacts/grasps file and the i-th output. Each object is
-exactly one `cedex contact sample` / `cedex optimize` / `cedex filter` call (same arguments,
+exactly one `cedex contact sample` / `cedex optimize` / `cedex filter` / `cedex human synthesize` call (same arguments,
 same output file, written atomically), made through `cedex.cli.main` so that the
 interpreter, torch and the hand model load once per shard instead of once per object. `--trajectory` lists the
 outputs whose physics test also records the object's trajectory.
@@ -29,7 +31,7 @@ import time
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("stage", choices=("contacts", "optimize", "filter"))
+    p.add_argument("stage", choices=("contacts", "optimize", "filter", "human"))
     p.add_argument("--hand", help="optimize, filter: built-in hand name or spec file")
     p.add_argument("--config", help="optimize, filter: the stage's settings YAML")
     p.add_argument("--checkpoint", help="contacts: the CVAE checkpoint")
@@ -43,12 +45,17 @@ def main(argv=None) -> int:
     p.add_argument("--contacts", nargs="+", help="optimize: contact files")
     p.add_argument("--grasps", nargs="+", help="filter: grasps files")
     p.add_argument("--out", nargs="+", required=True, help="output files")
+    p.add_argument("--report", nargs="+", help="human: the attempt/pass/keep counts of each object (JSON)")
     p.add_argument("--cache", help="folder that keeps finished objects across a failed job (cedex.shard_cache)")
     args = p.parse_args(argv)
 
     if args.stage == "contacts":
         if not (args.checkpoint and args.k):
             p.error("contacts: --checkpoint and -k are required")
+        second = args.object
+    elif args.stage == "human":
+        if not (args.config and args.report and len(args.report) == len(args.out)):
+            p.error("human: --config and one --report per output are required")
         second = args.object
     else:
         if not (args.hand and args.config):
@@ -70,6 +77,10 @@ def main(argv=None) -> int:
         if args.stage == "contacts":
             cmd = ["contact", "sample", "--checkpoint", args.checkpoint, "--object", obj, "--out", out,
                    "-k", str(args.k), "--seed", str(args.seed), "--threads", str(args.threads)]
+        elif args.stage == "human":
+            cmd = ["human", "synthesize", "--object", obj, "--out", out, "--config", args.config, "--split", "train",
+                   "--seed", str(args.seed), "--workers", str(args.workers), "--threads", str(args.threads),
+                   "--report", args.report[i], "--no-progress"]
         elif args.stage == "optimize":
             cmd = ["optimize", "--hand", args.hand, "--object", obj, "--contacts", src, "--out", out,
                    "--config", args.config, "--threads", str(args.threads), "--no-progress"]
@@ -83,14 +94,15 @@ def main(argv=None) -> int:
         if cache is None:
             rc = cedex(cmd)
         else:
-            key = entry_key(cmd, [a for a in cmd if a != out and Path(a).is_file()])
+            outs = [out, args.report[i]] if args.stage == "human" else [out]
+            key = entry_key(cmd, [a for a in cmd if a not in outs and Path(a).is_file()])
             keys.append(key)
-            if cache.restore(key, out):
-                print(f"[{i + 1}/{n}] {out}: restored from {cache.path(key)} (finished by a failed run)", flush=True)
+            if cache.restore(key, outs):
+                print(f"[{i + 1}/{n}] {out}: restored from {cache.folder} (finished by a failed run)", flush=True)
                 continue
             rc = cedex(cmd)
             if rc == 0:
-                cache.keep(key, out)
+                cache.keep(key, outs)
         print(f"[{i + 1}/{n}] {out}: exit {rc}, {time.perf_counter() - t0:.1f} s", flush=True)
         if rc:
             if cache is None:

@@ -6,7 +6,10 @@ the object (the minimum of |SDF| over the part's points), the object normals at
 those points should cancel (a linear force-closure proxy, as in DFC), the hand must
 not penetrate the object or itself, and the joints stay near the type's posture.
 
-Shapes: B grasps, P hand surface points, A active parts.
+Every grasp has its own type: ``active (B, Bp)`` marks the parts that must touch and
+``posture (B, D)`` its joint prior, so all the types of an object descend in one batch.
+
+Shapes: B grasps, P hand surface points, Bp hand parts, D joints.
 """
 
 from __future__ import annotations
@@ -32,24 +35,42 @@ class HumanEnergyWeights:
 
 
 class HumanEnergy:
-    """Energy of grasps of one type: ``terms(pos, rot6, q)`` and ``total(terms)`` as the optimiser wants."""
+    """Energy of B grasps, each of its own grasp type: ``terms(pos, rot6, q)`` and ``total(terms)``
+    as the optimiser wants.
 
-    def __init__(self, model: HandModel, sdf, active_parts: list[str], posture: torch.Tensor,
+    ``active``: (B, Bp) bool, the parts each grasp's type needs in contact (at least one per
+    grasp); ``posture``: (B, D) each grasp's joint targets (a (Bp,) / (D,) row is broadcast).
+    """
+
+    def __init__(self, model: HandModel, sdf, active: torch.Tensor, posture: torch.Tensor,
                  weights: HumanEnergyWeights, spf_threshold: float = 0.01, spf_eta: float = 1.0,
                  hand_points: int | None = None):
         self.model, self.sdf, self.w = model, sdf, weights
         self.points = model.surface_subset(hand_points)
         self.table = part_point_table(model, self.points)
-        idx = [model.part_names.index(p) for p in active_parts]
-        self.active = torch.tensor(idx, dtype=torch.long, device=model.tensor_args.device)
-        self.posture = model.tensor_args.tensor(posture)
+        ta = model.tensor_args
+        self.active = torch.as_tensor(active, dtype=torch.bool, device=ta.device)
+        self.active = self.active if self.active.dim() == 2 else self.active[None]
+        if not bool(self.active.any(-1).all()):
+            raise ValueError("every grasp needs at least one active part")
+        self.n_active = self.active.sum(-1).to(ta.dtype)  # (B,) or (1,)
+        self.posture = ta.tensor(posture)
+        self.posture = self.posture if self.posture.dim() == 2 else self.posture[None]
         self.span = (model.upper - model.lower).clamp_min(1e-3)
         self.spf_threshold, self.spf_eta = spf_threshold, spf_eta
+
+    @staticmethod
+    def active_mask(model: HandModel, parts: list[str]) -> torch.Tensor:
+        """(Bp,) bool: the named parts of ``model``."""
+        mask = torch.zeros(len(model.part_names), dtype=torch.bool)
+        mask[[model.part_names.index(p) for p in parts]] = True
+        return mask
 
     def _normals(self, p: torch.Tensor, h: float = 1e-3) -> torch.Tensor:
         """Outward object normals at points (..., 3) by central differences of the SDF (differentiable)."""
         e = torch.eye(3, dtype=p.dtype, device=p.device) * h
-        g = torch.stack([(self.sdf.query(p + e[i]) - self.sdf.query(p - e[i])) / (2 * h) for i in range(3)], -1)
+        v = self.sdf.query(p.unsqueeze(-2) + torch.cat([e, -e]))  # (..., 6): the six probes in one query
+        g = (v[..., :3] - v[..., 3:]) / (2 * h)
         return torch.nn.functional.normalize(g, dim=-1)
 
     def terms(self, pos, rot6, q):
@@ -66,20 +87,20 @@ class HumanEnergy:
         m = self.model
         if pts is None:
             pts = m.surface_positions(pose, self.points)
-        idx, mask = self.table
-        a_idx, a_mask = idx[self.active], mask[self.active]  # (A, Pmax)
-        dist = d.abs()[:, a_idx]  # (B, A, Pmax)
-        dist = torch.where(a_mask, dist, torch.full_like(dist, 1.0))
-        # each active part's closest point: its distance, and (below) the object normal there
-        touch_per_part = dist.amin(-1)  # (B, A)
-        nearest = dist.detach().argmin(-1)  # (B, A)
-        point_idx = a_idx[torch.arange(len(self.active), device=d.device)[None], nearest]  # (B, A)
-        contact_pts = torch.gather(pts, 1, point_idx[..., None].expand(-1, -1, 3))  # (B, A, 3)
-        normals = self._normals(contact_pts)
-        closure = (normals.sum(1) / len(self.active)).pow(2).sum(-1)
+        idx, mask = self.table  # (Bp, Pmax)
+        dist = d.abs()[:, idx]  # (B, Bp, Pmax)
+        dist = torch.where(mask, dist, torch.full_like(dist, 1.0))
+        # each part's closest point: its distance, and (below) the object normal there
+        touch_per_part = dist.amin(-1)  # (B, Bp)
+        nearest = dist.detach().argmin(-1)  # (B, Bp)
+        point_idx = idx[torch.arange(idx.shape[0], device=d.device)[None], nearest]  # (B, Bp)
+        contact_pts = torch.gather(pts, 1, point_idx[..., None].expand(-1, -1, 3))  # (B, Bp, 3)
+        normals = self._normals(contact_pts)  # (B, Bp, 3)
+        act = self.active.to(d.dtype)  # (B, Bp) or (1, Bp)
+        closure = ((normals * act[..., None]).sum(1) / self.n_active[:, None]).pow(2).sum(-1)
         posture = (((q - self.posture) / self.span) ** 2).mean(-1)
         t = {
-            "touch": touch_per_part.mean(-1),
+            "touch": (touch_per_part * act).sum(-1) / self.n_active,
             "closure": closure,
             "posture": posture,
             "spf": spf(d, self.spf_threshold, self.spf_eta),

@@ -11,6 +11,7 @@ nearest each object point), written as a human contact file.
 
 from __future__ import annotations
 
+import functools
 import json
 import logging
 import tempfile
@@ -26,7 +27,6 @@ from ..contact.definition import ContactDefinition, contact_from_hand_points
 from ..errors import InputError
 from ..hands.model import HandModel
 from ..hands.parts import HUMAN_PARTS
-from ..io.grasps import GraspFile
 from ..io.human_contacts import HumanContacts, write_human_contacts
 from ..optimize.config import OptimizeConfig
 from ..optimize.init import initial_poses
@@ -123,8 +123,10 @@ def _preshape(model: HandModel, posture: torch.Tensor, n: int, frac: float, nois
 def synthesize_object(record, config: SynthesisConfig, progress: bool = True) -> SynthesisResult:
     """Synthesise, test and convert human grasps of one object (an :class:`ObjectRecord`)."""
     from ..sim.hand_urdf import export_sim_urdfs
+    from ..sim.parallel import simulate_grasps
+    from ..sim.penetration import initial_penetration
     from ..sim.robustness import sim_settings
-    from ..sim.run import filter_grasps
+    from ..sim.world import HandAsset
 
     t0 = time.perf_counter()
     ta = TensorArgs.from_config(config.device, config.dtype)
@@ -135,34 +137,45 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     sdf = record.sdf(ta)
     points = torch.as_tensor(record.points, dtype=torch.float64)
     opt_cfg = config.optimize_config()
-    poses, types = [], []
+    # every type's initial poses (each type its own seeded draw), then one descent over all of
+    # them: each pose with its type's active parts and posture
+    pos0, rot0, q0, active, postures = [], [], [], [], []
     for gname in config.grasp_types:
         gt = BY_NAME[gname]
         gen = torch_generator(config.seed, "human", record.object_id, gname)
-        pos0, rot0, _ = initial_poses(model, points, config.n_init, gen)
+        p0, r0, _ = initial_poses(model, points, config.n_init, gen)
         posture = gt.posture(model.joint_names, model.lower, model.upper, model.closing_direction)
-        q0 = _preshape(model, posture, config.n_init, config.preshape, config.preshape_noise, gen)
+        qq = _preshape(model, posture, config.n_init, config.preshape, config.preshape_noise, gen)
         # a no-op unless CEDEX_PERTURB asks for jitter
-        pos0, rot0, q0 = jitter_pose(pos0, rot0, q0, model.lower.detach().cpu(), model.upper.detach().cpu())
-        energy = HumanEnergy(model, sdf, list(gt.active), posture, config.weights)
-        run = descend(model, energy, pos0, rot0, q0, opt_cfg, points,
-                      desc=f"human {record.object_id} {gname}" if progress else None)
-        best = torch.topk(run.energy, k=config.attempts_per_type, largest=False, sorted=True).indices
-        poses.append((run.pos[best].cpu().double(), run.rot[best].cpu().double(), run.q[best].cpu().double()))
-        types += [gname] * len(best)
-    pos = torch.cat([p for p, _, _ in poses]).numpy()
-    rot = torch.cat([r for _, r, _ in poses])
-    q = torch.cat([x for _, _, x in poses]).numpy()
+        p0, r0, qq = jitter_pose(p0, r0, qq, model.lower.detach().cpu(), model.upper.detach().cpu())
+        pos0.append(p0)
+        rot0.append(r0)
+        q0.append(qq)
+        active.append(HumanEnergy.active_mask(model, list(gt.active)).expand(config.n_init, -1))
+        postures.append(posture.expand(config.n_init, -1))
+    T, M = len(config.grasp_types), config.n_init
+    energy = HumanEnergy(model, sdf, torch.cat(active), torch.cat(postures), config.weights)
+    run = descend(model, energy, torch.cat(pos0), torch.cat(rot0), torch.cat(q0), opt_cfg, points, groups=T,
+                  desc=f"human {record.object_id}" if progress else None)
+    # the lowest-energy attempts of each type
+    best = torch.topk(run.energy.view(T, M), k=config.attempts_per_type, dim=1, largest=False, sorted=True).indices
+    sel = (best + M * torch.arange(T)[:, None].to(best.device)).reshape(-1)
+    types = [g for g in config.grasp_types for _ in range(config.attempts_per_type)]
+    pos = run.pos[sel].cpu().double().numpy()
+    rot = run.rot[sel].cpu().double()
+    q = run.q[sel].cpu().double().numpy()
     quat = matrix_to_quat_wxyz(rot).numpy()
     G = len(types)
-    grasps = GraspFile(pos, quat, q, np.zeros(G), {}, np.zeros(G, dtype=np.int64), np.arange(G), list(model.joint_names),
-                       {"object_id": record.object_id, "hand": model.name}, {})
     sim_cfg = sim_settings(config.sim)[0]  # no robustness labels for human-like grasps
+    # the physics test of the reference profile only: the strict one decides nothing here
+    pen = initial_penetration(model, sdf, pos, quat, q)
+    skip = pen > sim_cfg.max_penetration if sim_cfg.max_penetration is not None else np.zeros(G, dtype=bool)
     with tempfile.TemporaryDirectory(prefix="cedex-human-") as tmp:
-        urdfs = export_sim_urdfs(model.tree, tmp, model.name, split=True)
-        res = filter_grasps(model, record, grasps, sim_cfg, urdfs, workers=config.workers, progress=progress,
-                            desc=f"human {record.object_id} physics test")
-    held = np.asarray(res.success, dtype=bool)
+        hand = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp, model.name, split=True), sim_cfg)
+        ref = simulate_grasps(hand, record, pos, quat, q, sim_cfg, workers=config.workers, skip=skip,
+                              progress=progress, desc=f"human {record.object_id} physics test",
+                              profiles=("reference",))["reference"]
+    held = np.asarray(ref.success, dtype=bool)
     # the map is the optimised grasp's contact: the grasp as designed, which the physics
     # test showed holds (after closing, the simulator's torque-limited joints let a finger
     # that is pushed yield, so the closed pose can under-report the thumb's contact)
@@ -176,7 +189,7 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     passed = {g: int(sum(1 for t, s in zip(types, held) if t == g and s)) for g in config.grasp_types}
     kept = {g: int(sum(1 for t, s in zip(types, ok) if t == g and s)) for g in config.grasp_types}
     # why attempts were not kept: the physics test's first failed phase, or the type not realised
-    reasons = [str(r) for r, h in zip(res.profiles["reference"].failure_reason, held) if not h]
+    reasons = [str(r) for r, h in zip(ref.failure_reason, held) if not h]
     reasons += ["type_not_realised"] * int(held.sum() - ok.sum())
     failures = {r: reasons.count(r) for r in sorted(set(reasons))}
     contact, part = contact_all[realised], part_all[realised]
@@ -223,10 +236,16 @@ def _plain(v):
 
 def dense_hand(config: SynthesisConfig, ta: TensorArgs) -> HandModel:
     """The human hand sampled densely enough for ContactOpt's 1 mm capsules."""
+    return _dense_hand(config.hand, config.contact_surface_spacing, ta)
+
+
+@functools.lru_cache(maxsize=4)
+def _dense_hand(hand: str, spacing: float, ta: TensorArgs) -> HandModel:
+    """Built once per process (as HandModel.load's models are): a shard job synthesises many
+    objects with the same hand, read-only."""
     from ..hands.registry import load_spec
 
-    spec = load_spec(config.hand)
-    return HandModel(replace(spec, surface_spacing=config.contact_surface_spacing), ta)
+    return HandModel(replace(load_spec(hand), surface_spacing=spacing), ta)
 
 
 def _contact_maps(model: HandModel, record, pos, quat, q, config: SynthesisConfig):
