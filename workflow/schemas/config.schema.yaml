@@ -296,6 +296,13 @@ properties:
       success_rule:
         enum: [pybullet, mujoco, both]
         description: "which engine decides success (both: held in both; mujoco needs it in engines)"
+      protocols:
+        type: array
+        minItems: 1
+        uniqueItems: true
+        items: {enum: [six_direction, dexgraspbench]}
+        contains: {const: six_direction}
+        description: "label sets: six_direction (the contract's, always) and dexgraspbench (BODex's benchmark in MuJoCo: dexgraspbench/* in the filtered files)"
       mujoco_impratio: {type: number, minimum: 1, description: "MuJoCo's friction-to-normal impedance ratio (elliptic cones)"}
       mujoco_condim: {enum: [3, 4, 6], description: "MuJoCo's contact dimension (4: with torsional friction)"}
       robustness:

@@ -24,6 +24,15 @@ contract's ``success`` / ``success_strict`` follow ``success_rule`` (pybullet's 
 default); under another rule ``pybullet/success`` and ``pybullet/success_strict``
 keep pybullet's.
 
+With ``dexgraspbench`` in ``sim.protocols`` (:mod:`cedex.sim.dexgraspbench`; attributes
+``sim_protocols``, ``dexgraspbench_config`` (JSON), ``dexgraspbench_failure_reasons``):
+``dexgraspbench/success (G)`` bool, ``dexgraspbench/failure_reason (G)``,
+``dexgraspbench/displacement_m (G,K)`` and ``dexgraspbench/rotation_deg (G,K)`` (K = its 6
+directions, -x +x -y +y -z +z: the object's distance and rotation from its initial pose at
+the direction's last check; NaN for directions not run), ``dexgraspbench/close_displacement_m``
+and ``dexgraspbench/close_rotation_deg (G)`` (after the squeeze), ``dexgraspbench/contacts_after_close
+(G)`` int, ``dexgraspbench/pregrasp_penetration_m (G)``.
+
 With ``sim.robustness.perturbations`` > 0 (:mod:`cedex.sim.robustness`; attribute
 ``robustness_config``, JSON): ``robustness (G)`` float32, the share of the seeded
 perturbations under which the grasp still passes pybullet's reference test, in
@@ -150,12 +159,13 @@ def read_filtered(path: str | Path, keys: GraspKeys | None = None) -> FilteredFi
         for name in ("close_displacement_m", "contacts_after_close", "touched", "robustness"):
             if name in f:
                 extras[name] = np.asarray(f[name])
-        for group in ("strict", "trajectory", "mujoco", "pybullet"):
+        for group in ("strict", "trajectory", "mujoco", "pybullet", "dexgraspbench"):
             if group in f:
                 for k, v in f[group].items():
                     extras[f"{group}/{k}"] = np.asarray(v)
     reasons = [x.decode() if isinstance(x, bytes) else str(x) for x in arr["failure_reason"].tolist()]
-    for name in ("strict/failure_reason", "mujoco/failure_reason", "mujoco/strict_failure_reason"):
+    for name in ("strict/failure_reason", "mujoco/failure_reason", "mujoco/strict_failure_reason",
+                 "dexgraspbench/failure_reason"):
         if name in extras:
             extras[name] = np.asarray([x.decode() if isinstance(x, bytes) else str(x) for x in extras[name].tolist()])
     if "robustness" in extras:

@@ -128,9 +128,9 @@ class MujocoWorld:
         self.mj = mujoco
         self.hand_asset = hand
         self.config = config
-        self.record = scaled_record(record, config.density)
+        self.record = self._scaled(record)
         self.mass = float(self.record.mass)
-        self.model = build_spec(hand, self.record, config).compile()
+        self.model = self._spec().compile()
         self.data = mujoco.MjData(self.model)
         m = self.model
         self.obj = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_BODY, "object")
@@ -143,6 +143,14 @@ class MujocoWorld:
         self._padr = int(m.jnt_qposadr[fj])
         self._hand_geoms = m.geom_bodyid != self.obj
         self._force = np.zeros(3)
+
+    def _scaled(self, record):
+        """The object record as simulated (mass and inertia at ``sim.density``); protocols may override."""
+        return scaled_record(record, self.config.density)
+
+    def _spec(self):
+        """The MjSpec to compile (:func:`build_spec`); protocols with other settings override it."""
+        return build_spec(self.hand_asset, self.record, self.config)
 
     def close(self) -> None:
         """Nothing to release (kept for the interface of :class:`.world.SimWorld`)."""

@@ -28,6 +28,7 @@ G = 9.81  # m/s^2, for the strict profile's force
 DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z")
 ENGINES = ("pybullet", "mujoco")
 SUCCESS_RULES = ("pybullet", "mujoco", "both")
+PROTOCOLS = ("six_direction", "dexgraspbench")
 _AXIS = {"x": 0, "y": 1, "z": 2}
 
 
@@ -119,7 +120,9 @@ class SimConfig:
     touch distance for surface coverage. ``engines``: the simulators that run the test
     (pybullet always, the reference; ``mujoco`` beside it, :mod:`.mujoco_world`);
     ``success_rule`` says which decides ``success`` (``both``: held in both).
-    ``mujoco_impratio`` and ``mujoco_condim``: the
+    ``protocols``: the label sets; ``six_direction`` (always: the contract's) and
+    ``dexgraspbench`` (BODex's benchmark in MuJoCo, :mod:`.dexgraspbench`, its own fixed
+    parameters). ``mujoco_impratio`` and ``mujoco_condim``: the
     MuJoCo world's friction-to-normal impedance ratio and contact dimension (see
     :mod:`.mujoco_world`).
     """
@@ -143,6 +146,7 @@ class SimConfig:
     contact_distance: float = 0.005
     engines: tuple[str, ...] = ("pybullet",)
     success_rule: str = "pybullet"
+    protocols: tuple[str, ...] = ("six_direction",)
     mujoco_impratio: float = 100.0
     mujoco_condim: int = 3
     reference: SimProfile = REFERENCE
@@ -167,6 +171,10 @@ class SimConfig:
             bad("success_rule", f"one of {list(SUCCESS_RULES)}", self.success_rule)
         if self.success_rule in ("mujoco", "both") and "mujoco" not in self.engines:
             bad("success_rule", f"a rule whose engines run (sim.engines is {list(self.engines)})", self.success_rule)
+        if (not self.protocols or any(p not in PROTOCOLS for p in self.protocols) or "six_direction" not in self.protocols
+                or len(set(self.protocols)) != len(self.protocols)):
+            bad("protocols", f"a list of distinct protocols from {list(PROTOCOLS)} that includes six_direction",
+                list(self.protocols))
         if not (isinstance(self.mujoco_impratio, (int, float)) and self.mujoco_impratio >= 1):
             bad("mujoco_impratio", "a number >= 1", self.mujoco_impratio)
         if self.mujoco_condim not in (3, 4, 6):
@@ -229,7 +237,7 @@ class SimConfig:
         for name, base in (("reference", REFERENCE), ("strict", STRICT)):
             if name in data:
                 data[name] = _sub(SimProfile, base, data[name], f"sim.{name}", file, fixed=("name",))
-        for name, vocab in (("directions", DIRECTIONS), ("engines", ENGINES)):
+        for name, vocab in (("directions", DIRECTIONS), ("engines", ENGINES), ("protocols", PROTOCOLS)):
             if name in data:
                 if not isinstance(data[name], (list, tuple)):
                     raise InputError(file, f"sim.{name}", f"a list of {list(vocab)}", data[name])
@@ -250,6 +258,7 @@ class SimConfig:
         d = asdict(self)
         d["directions"] = list(self.directions)
         d["engines"] = list(self.engines)
+        d["protocols"] = list(self.protocols)
         return d
 
     def with_(self, **kw) -> "SimConfig":

@@ -6,7 +6,8 @@ test under the reference and strict profiles in every engine of
 ``sim.engines`` (pybullet, and MuJoCo beside it), and writes the filtered file:
 the pybullet results in the contract's datasets, MuJoCo's under ``mujoco/``,
 ``success`` / ``success_strict`` by ``sim.success_rule``; with ``sim.robustness``
-also each held grasp's ``robustness`` (:mod:`.robustness`).
+also each held grasp's ``robustness`` (:mod:`.robustness`); with ``dexgraspbench`` in
+``sim.protocols`` DexGraspBench's labels under ``dexgraspbench/`` (:mod:`.dexgraspbench`).
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ import numpy as np
 from ..errors import InputError
 from ..io.filtered import write_filtered
 from ..io.grasps import GraspFile, GraspKeys, read_grasps
+from .dexgraspbench import BenchResults, DexGraspBenchConfig, simulate_dexgraspbench
+from .dexgraspbench import failure_reasons as bench_reasons
 from .hand_urdf import export_sim_urdfs
 from .parallel import ProfileResults, simulate_grasps
 from .penetration import initial_penetration, touched_points
@@ -44,6 +47,7 @@ class FilterResult:
     seconds: float
     others: dict[str, dict[str, ProfileResults]] = field(default_factory=dict)  # engine -> profile -> results
     success_rule: str = "pybullet"
+    dexgraspbench: BenchResults | None = None  # with dexgraspbench in sim.protocols
 
     def decided(self, profile: str) -> np.ndarray:
         """(G,) success of ``profile`` by the success rule (pybullet's, MuJoCo's, or held in both)."""
@@ -80,7 +84,9 @@ def filter_grasps(model, record, grasps: GraspFile, config: SimConfig, urdf, wor
     others = {e: simulate_grasps(hand, record, grasps.wrist_pos, quat, grasps.q, config, workers=workers, skip=skip,
                                  progress=progress, desc=f"{desc} [{e}]", engine=e)
               for e in config.engines if e != "pybullet"}
-    return FilterResult(pen, touched, profiles, time.perf_counter() - t0, others, config.success_rule)
+    bench = (simulate_dexgraspbench(hand, record, grasps.wrist_pos, quat, grasps.q, config, workers, progress=progress,
+                                    desc=f"{desc} [dexgraspbench]") if "dexgraspbench" in config.protocols else None)
+    return FilterResult(pen, touched, profiles, time.perf_counter() - t0, others, config.success_rule, bench)
 
 
 def unit_quats(grasps: GraspFile) -> np.ndarray:
@@ -106,9 +112,13 @@ def engine_extras(engine: str, profiles: dict[str, ProfileResults]) -> dict[str,
 
 
 def engine_attrs(config: SimConfig) -> dict:
-    """The filtered file's attributes naming the engines and the success rule."""
-    attrs = {"sim_engines": list(config.engines), "success_rule": config.success_rule}
-    if "mujoco" in config.engines:
+    """The filtered file's attributes naming the engines, the protocols and the success rule."""
+    attrs = {"sim_engines": list(config.engines), "success_rule": config.success_rule,
+             "sim_protocols": list(config.protocols)}
+    if "dexgraspbench" in config.protocols:
+        bench = DexGraspBenchConfig()
+        attrs.update(dexgraspbench_config=bench.to_json(), dexgraspbench_failure_reasons=bench_reasons(bench))
+    if "mujoco" in config.engines or "dexgraspbench" in config.protocols:
         import mujoco
 
         attrs["sim_engine_mujoco"] = f"mujoco {mujoco.__version__}"
@@ -167,6 +177,8 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
     if config.success_rule != "pybullet":  # the contract's success is then not pybullet's: keep pybullet's too
         extras["pybullet/success"] = ref.success
         extras["pybullet/success_strict"] = strict.success
+    if res.dexgraspbench is not None:
+        extras.update(res.dexgraspbench.extras())
     if labels is not None:
         extras["robustness"] = labels
     if ref.trajectory is not None:
@@ -195,6 +207,9 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
     for engine, profiles in res.others.items():
         log.info("%s x %s: %s success %d/%d (strict %d/%d)", model.name, record.object_id, engine,
                  int(profiles["reference"].success.sum()), G, int(profiles["strict"].success.sum()), G)
+    if res.dexgraspbench is not None:
+        log.info("%s x %s: dexgraspbench success %d/%d", model.name, record.object_id,
+                 int(res.dexgraspbench.success.sum()), G)
     log.info("%s x %s: %d grasps in %.1f s; pybullet success %d/%d (strict %d/%d) -> %s", model.name, record.object_id, G,
              res.seconds, int(ref.success.sum()), G, int(strict.success.sum()), G, out)
     return res
