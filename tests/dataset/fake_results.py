@@ -91,7 +91,7 @@ def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, traje
     """A filtered file through the physics test's writer (:func:`cedex.io.filtered.write_filtered`):
     every third grasp fails in its first phase (later phases NaN, as with ``stop_on_failure``). With
     ``trajectory`` (gripper2) also MuJoCo's flags (``mujoco/``, disagreeing on some grasps of each
-    profile) and ``robustness`` (NaN on the grasps that fail)."""
+    profile), ``robustness`` (NaN on the grasps that fail) and DexGraspBench's flag (``dexgraspbench/success``)."""
     from cedex.io.filtered import write_filtered as write
     from cedex.sim.robustness import RobustnessConfig
 
@@ -112,6 +112,7 @@ def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, traje
         extras["mujoco/success"] = success ^ (own.random(G) < 0.4)
         extras["mujoco/success_strict"] = strict ^ (own.random(G) < 0.4)
         extras["robustness"] = np.where(success, own.integers(0, 5, G) / 4, np.nan).astype(np.float32)
+        extras["dexgraspbench/success"] = success & (own.random(G) < 0.7)
     return write(
         out, grasps_path, success=success, success_strict=strict,
         displacement_m=disp, q_after_close=q + 0.05, penetration_m=rng.uniform(0, 0.002, G),

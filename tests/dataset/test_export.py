@@ -19,7 +19,7 @@ from .fake_results import HANDS, K, N_POINTS, OBJECTS, run_cli
 TERMS = ["contact", "erf", "joint_limit", "spf", "srf"]
 DOF = {"gripper2": 3, "leap": 16}
 PARTS = {"gripper2": 4, "leap": 13}
-FEATURES = {"gripper2": ["mujoco", "robustness"], "leap": []}  # what the fake filtered files carry
+FEATURES = {"gripper2": ["mujoco", "robustness", "dexgraspbench"], "leap": []}  # what the fake filtered files carry
 
 
 def _files(root: Path) -> list[str]:
@@ -215,8 +215,9 @@ def test_optional_columns_equal_the_filtered_files(dataset_dir, fake_tree):
         r = np.array(t["robustness"], np.float64)
         np.testing.assert_array_equal(r, ff.extras["robustness"].astype(np.float64))  # NaN where it failed
         assert np.all(np.isnan(r) == ~ff.success) and np.all((r[ff.success] >= 0) & (r[ff.success] <= 1))
+        assert t["success_dexgraspbench"] == ff.extras["dexgraspbench/success"].tolist()
     leap = pq.read_schema(dataset_dir / "data" / "leap" / "train-00000-of-00001.parquet").names
-    assert not {"success_mujoco", "engines_agree", "robustness"} & set(leap)
+    assert not {"success_mujoco", "engines_agree", "robustness", "success_dexgraspbench"} & set(leap)
 
 
 def test_agreement_uses_pybullets_flag_under_another_success_rule(fake_tree, tmp_path):

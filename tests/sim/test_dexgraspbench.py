@@ -149,3 +149,21 @@ def test_config_records_the_published_numbers():
     assert (b.object_mass, b.force_per_mass, b.trans_threshold, b.angle_threshold_deg) == (0.1, 10.0, 0.05, 15.0)
     assert b.checks * b.check_steps * b.time_step == pytest.approx(2.0)  # 2 s of force per direction
     assert replace(b, kp=1.0).to_json() != b.to_json()
+
+
+@pytest.mark.parametrize("protocols, ok", [(["six_direction", "dexgraspbench"], True), (["six_direction"], True),
+                                           (["dexgraspbench"], False), (["six_direction", "bodex"], False),
+                                           (["six_direction", "six_direction"], False)])
+def test_schema_bounds_protocols(protocols, ok):
+    """The workflow schema accepts what SimConfig accepts (so the DAG build rejects the rest first)."""
+    from pathlib import Path
+
+    import jsonschema
+    import yaml
+
+    schema = yaml.safe_load((Path(__file__).parents[2] / "workflow" / "schemas" / "config.schema.yaml").read_text())
+    sim = {**schema["properties"]["sim"], "$defs": schema["$defs"]}
+    valid = jsonschema.Draft202012Validator(sim).is_valid({"protocols": protocols})
+    assert valid == ok
+    if ok:
+        assert SimConfig.from_dict({"protocols": protocols}).protocols == tuple(protocols)

@@ -99,13 +99,14 @@ def energy_column(term: str) -> Column:
 
 
 #: the optional grasp columns, by the filtered-file feature that brings them (:func:`optional_grasp_columns`)
-MUJOCO, ROBUSTNESS = "mujoco", "robustness"
-OPTIONAL_FEATURES = (MUJOCO, ROBUSTNESS)
+MUJOCO, ROBUSTNESS, DEXGRASPBENCH = "mujoco", "robustness", "dexgraspbench"
+OPTIONAL_FEATURES = (MUJOCO, ROBUSTNESS, DEXGRASPBENCH)
 
 
 def optional_grasp_columns(features: Sequence[str]) -> list[Column]:
     """Columns present only where a hand's filtered files have them: ``mujoco`` (the ``mujoco/`` group: the
-    MuJoCo replay of the six-direction test) and ``robustness`` (the perturbation label)."""
+    MuJoCo replay of the six-direction test), ``robustness`` (the perturbation label) and ``dexgraspbench``
+    (the ``dexgraspbench/`` group: BODex's benchmark protocol in MuJoCo)."""
     cols = []
     if MUJOCO in features:
         cols += [
@@ -122,6 +123,11 @@ def optional_grasp_columns(features: Sequence[str]) -> list[Column]:
                            "share of the seeded small perturbations (wrist shift, object mass) under which the grasp "
                            "still passes pybullet's reference test; NaN where not computed (grasps that fail the "
                            "unperturbed test)"))
+    if DEXGRASPBENCH in features:
+        cols.append(Column("success_dexgraspbench", "bool", (), "", "",
+                           "passed DexGraspBench's force-closure test (BODex's benchmark protocol, in MuJoCo: "
+                           "0.1 kg object, 10 x mass N along six axes for 2 s each, friction 0.6, under 5 cm and "
+                           "15 degrees from the initial pose)"))
     return cols
 
 

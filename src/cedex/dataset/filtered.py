@@ -14,7 +14,8 @@ Optional columns (:func:`FilteredGrasps.optional_columns`): a file with the ``mu
 group gives ``success_mujoco``, ``success_strict_mujoco`` and the agreement of the two
 engines per profile (pybullet's flags are the contract's ``success`` / ``success_strict``,
 or ``pybullet/success*`` where ``success_rule`` is not pybullet); a file with
-``robustness (G)`` gives ``robustness``.
+``robustness (G)`` gives ``robustness``; one with the ``dexgraspbench/`` group gives
+``success_dexgraspbench``.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ import numpy as np
 from ..errors import InputError
 from ..io.h5 import read_attr
 from ..io.h5read import open_h5
-from .columns import MUJOCO, ROBUSTNESS
+from .columns import DEXGRASPBENCH, MUJOCO, ROBUSTNESS
 
 OPTIONAL_GROUPS = ("aligned", "history", "init", "strict", "trajectory")
 DEFAULT_DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z")
@@ -81,12 +82,15 @@ class FilteredGrasps:
                        engines_agree_strict=flags["pybullet_strict"] == flags["mujoco_strict"])
         if "robustness" in self.extras:
             out["robustness"] = np.asarray(self.extras["robustness"], np.float32)
+        if "dexgraspbench/success" in self.extras:
+            out["success_dexgraspbench"] = np.asarray(self.extras["dexgraspbench/success"], bool)
         return out
 
 
 def file_features(f: h5py.File) -> list[str]:
     """The optional column groups (:data:`.columns.OPTIONAL_FEATURES`) an open filtered file has."""
-    return [n for n, ds in ((MUJOCO, "mujoco/success"), (ROBUSTNESS, "robustness")) if ds in f]
+    return [n for n, ds in ((MUJOCO, "mujoco/success"), (ROBUSTNESS, "robustness"),
+                            (DEXGRASPBENCH, "dexgraspbench/success")) if ds in f]
 
 
 def _strings(ds: h5py.Dataset) -> list[str]:

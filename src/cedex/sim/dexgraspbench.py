@@ -283,15 +283,20 @@ def _init_worker(hand: HandAsset, record, config: SimConfig, bench: DexGraspBenc
     _WORLD = DexGraspBenchWorld(hand, record, config, bench)
 
 
-def _task(task) -> tuple[int, BenchOutcome]:
+def _run(world: DexGraspBenchWorld, task) -> tuple[int, BenchOutcome]:
+    """One grasp task (row, wrist, quat xyzw, q) with Python's cyclic GC paused (no cycles are made here)."""
     i, pos, quat, q = task
     enabled = gc.isenabled()
     gc.disable()
     try:
-        return i, run_dexgraspbench(_WORLD, pos, quat, q, _WORLD.config.stop_on_failure)
+        return i, run_dexgraspbench(world, pos, quat, q, world.config.stop_on_failure)
     finally:
         if enabled:
             gc.enable()
+
+
+def _task(task) -> tuple[int, BenchOutcome]:
+    return _run(_WORLD, task)
 
 
 def simulate_dexgraspbench(hand: HandAsset, record, wrist_pos: np.ndarray, wrist_quat_wxyz: np.ndarray, q: np.ndarray,
@@ -302,7 +307,6 @@ def simulate_dexgraspbench(hand: HandAsset, record, wrist_pos: np.ndarray, wrist
     Each grasp resets the world, so the results do not depend on order or ``workers``
     (spawned processes, one world each; ``workers=1`` runs here).
     """
-    global _WORLD
     from tqdm import tqdm
 
     bench = bench or DexGraspBenchConfig()
@@ -313,13 +317,10 @@ def simulate_dexgraspbench(hand: HandAsset, record, wrist_pos: np.ndarray, wrist
     workers = max(1, min(int(workers), len(tasks)))
     with tqdm(total=len(tasks), desc=desc, unit="grasp", disable=not progress) as bar:
         if workers == 1:
-            saved, _WORLD = _WORLD, DexGraspBenchWorld(hand, record, config, bench)
-            try:
-                for t in tasks:
-                    i, outcomes[i] = _task(t)
-                    bar.update(1)
-            finally:
-                _WORLD = saved
+            world = DexGraspBenchWorld(hand, record, config, bench)
+            for t in tasks:
+                i, outcomes[i] = _run(world, t)
+                bar.update(1)
         else:
             ctx = mp.get_context("spawn")
             with ctx.Pool(workers, initializer=_init_worker, initargs=(hand, record, config, bench)) as pool:

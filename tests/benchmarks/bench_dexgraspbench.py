@@ -1,0 +1,102 @@
+"""Benchmark: DexGraspBench's protocol beside the six-direction test in MuJoCo, on the same grasps, one core.
+
+For each hand, the optimised grasps of bench_sim.py (cached under ``--workdir``) go
+through MuJoCo's six-direction test (both profiles) and DexGraspBench's test
+(:mod:`cedex.sim.dexgraspbench`), one process per hand, ``workers=1``. Reported:
+grasps/s/core and CPU seconds of each, the success rates, the agreement of the
+benchmark's flag with each six-direction profile, and the benchmark's failure reasons.
+The load average is recorded beside the numbers (a loaded machine slows a core).
+
+Usage: python tests/benchmarks/bench_dexgraspbench.py [--hands allegro shadow] [--objects cube_m sphere_m]
+       [--grasps 8] [--out results/bench/dexgraspbench.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import os
+import sys
+import time
+from pathlib import Path
+
+from bench_sim import add_sim_arguments, grasps_file, object_file, run_hands, workdir_of  # noqa: E402
+
+
+def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path) -> dict:
+    import tempfile
+
+    import numpy as np
+    import torch
+
+    torch.set_num_threads(1)
+    from cedex.hands.model import HandModel
+    from cedex.io.grasps import read_grasps
+    from cedex.objects.record import ObjectRecord
+    from cedex.sim.dexgraspbench import simulate_dexgraspbench
+    from cedex.sim.hand_urdf import export_sim_urdfs
+    from cedex.sim.parallel import simulate_grasps
+    from cedex.sim.protocol import SimConfig
+    from cedex.sim.world import HandAsset
+
+    model = HandModel.load(hand_name)
+    cfg = SimConfig()
+    load_before = os.getloadavg()[0]
+    cpu = {"six_direction_mujoco": 0.0, "dexgraspbench": 0.0}
+    flags = {"reference": [], "strict": [], "dexgraspbench": []}
+    reasons: collections.Counter = collections.Counter()
+    total = 0
+    with tempfile.TemporaryDirectory() as tmp:
+        hand = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp, model.name), cfg)
+        for obj in objects:
+            rec = ObjectRecord.load(object_file(obj, workdir))
+            g = read_grasps(grasps_file(hand_name, obj, workdir, grasps))
+            quat = g.wrist_quat_wxyz / np.linalg.norm(g.wrist_quat_wxyz, axis=1, keepdims=True)
+            c0 = time.process_time()
+            six = simulate_grasps(hand, rec, g.wrist_pos, quat, g.q, cfg, progress=False, engine="mujoco")
+            c1 = time.process_time()
+            bench = simulate_dexgraspbench(hand, rec, g.wrist_pos, quat, g.q, cfg, progress=False)
+            c2 = time.process_time()
+            cpu["six_direction_mujoco"] += c1 - c0
+            cpu["dexgraspbench"] += c2 - c1
+            for prof in ("reference", "strict"):
+                flags[prof].append(six[prof].success)
+            flags["dexgraspbench"].append(bench.success)
+            reasons.update(bench.failure_reason)
+            total += g.count
+    f = {k: np.concatenate(v) for k, v in flags.items()}
+    out = {"hand": model.name, "objects": list(objects), "grasps": total}
+    for k, s in cpu.items():
+        out[f"{k}_cpu_s"] = round(s, 2)
+        out[f"{k}_grasps_per_s_per_core"] = round(total / s, 2)
+    for k, v in f.items():
+        out[f"{k}_success_rate"] = round(float(v.mean()), 3)
+    for prof in ("reference", "strict"):
+        out[f"agreement_with_{prof}"] = round(float((f[prof] == f["dexgraspbench"]).mean()), 3)
+    out.update(dexgraspbench_failure_reasons=dict(sorted(reasons.items())),
+               load_average=[round(load_before, 2), round(os.getloadavg()[0], 2)], cpu_count=os.cpu_count())
+    return out
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_sim_arguments(ap, "results/bench/dexgraspbench.json")
+    a = ap.parse_args(argv)
+    workdir = workdir_of(a)
+    if a.one:
+        print(json.dumps(run_one(a.one, a.objects, a.grasps, workdir)))
+        return 0
+
+    def describe(r):
+        return (f"{r['hand']:<10} {r['grasps']} grasps: MuJoCo six-direction {r['six_direction_mujoco_grasps_per_s_per_core']:.2f}, "
+                f"dexgraspbench {r['dexgraspbench_grasps_per_s_per_core']:.2f} grasps/s/core; success six-direction ref "
+                f"{100 * r['reference_success_rate']:.0f} % / dexgraspbench {100 * r['dexgraspbench_success_rate']:.0f} %, "
+                f"agreement ref {100 * r['agreement_with_reference']:.0f} % strict {100 * r['agreement_with_strict']:.0f} %")
+
+    run_hands(__file__, a, workdir, describe)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
