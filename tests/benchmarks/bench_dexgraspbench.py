@@ -13,15 +13,13 @@ Usage: python tests/benchmarks/bench_dexgraspbench.py [--hands allegro shadow] [
 
 from __future__ import annotations
 
-import argparse
 import collections
-import json
 import os
 import sys
 import time
 from pathlib import Path
 
-from bench_sim import add_sim_arguments, grasps_file, object_file, run_hands, workdir_of  # noqa: E402
+from bench_sim import grasps_file, object_file, sim_bench_main  # noqa: E402
 
 
 def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path) -> dict:
@@ -79,24 +77,12 @@ def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path) -> d
     return out
 
 
-def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    add_sim_arguments(ap, "results/bench/dexgraspbench.json")
-    a = ap.parse_args(argv)
-    workdir = workdir_of(a)
-    if a.one:
-        print(json.dumps(run_one(a.one, a.objects, a.grasps, workdir)))
-        return 0
-
-    def describe(r):
-        return (f"{r['hand']:<10} {r['grasps']} grasps: MuJoCo six-direction {r['six_direction_mujoco_grasps_per_s_per_core']:.2f}, "
-                f"dexgraspbench {r['dexgraspbench_grasps_per_s_per_core']:.2f} grasps/s/core; success six-direction ref "
-                f"{100 * r['reference_success_rate']:.0f} % / dexgraspbench {100 * r['dexgraspbench_success_rate']:.0f} %, "
-                f"agreement ref {100 * r['agreement_with_reference']:.0f} % strict {100 * r['agreement_with_strict']:.0f} %")
-
-    run_hands(__file__, a, workdir, describe)
-    return 0
+def describe(r: dict) -> str:
+    return (f"{r['hand']:<10} {r['grasps']} grasps: MuJoCo six-direction {r['six_direction_mujoco_grasps_per_s_per_core']:.2f}, "
+            f"dexgraspbench {r['dexgraspbench_grasps_per_s_per_core']:.2f} grasps/s/core; success six-direction ref "
+            f"{100 * r['reference_success_rate']:.0f} % / dexgraspbench {100 * r['dexgraspbench_success_rate']:.0f} %, "
+            f"agreement ref {100 * r['agreement_with_reference']:.0f} % strict {100 * r['agreement_with_strict']:.0f} %")
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    sys.exit(sim_bench_main(__file__, "results/bench/dexgraspbench.json", run_one, describe))

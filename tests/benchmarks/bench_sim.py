@@ -200,6 +200,21 @@ def run_hands(script: str, a: argparse.Namespace, workdir: Path, describe, extra
                   *extra], describe, a.out)
 
 
+def sim_bench_main(script: str, out: str, run_one, describe, argv=None) -> int:
+    """The main of a physics benchmark: ``--one HAND`` prints ``run_one(hand, objects, grasps, workdir)`` as
+    JSON (the per-hand process), else every hand runs in its own process and ``describe`` prints its row."""
+    ap = argparse.ArgumentParser(description=sys.modules["__main__"].__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_sim_arguments(ap, out)
+    a = ap.parse_args(argv)
+    workdir = workdir_of(a)
+    if a.one:
+        print(json.dumps(run_one(a.one, a.objects, a.grasps, workdir)))
+        return 0
+    run_hands(script, a, workdir, describe)
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_sim_arguments(ap, "results/bench/sim.json")
