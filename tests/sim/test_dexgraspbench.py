@@ -62,6 +62,17 @@ def test_rotation_is_checked(pinch_cases):
     assert np.isnan(out.displacement_m[1:]).all()  # stopped after the failed direction
 
 
+def test_pregrasp_at_the_grasp(pinch_cases):
+    """``pregrasp_open_delta`` 0 starts the fingers at q (no approach): the pinch still holds, by another path."""
+    case = pinch_cases(HAND)
+    pin = case.pinch
+    w = _world(case, DexGraspBenchConfig(pregrasp_open_delta=0.0))
+    out = run_dexgraspbench(w, pin.wrist_pos, case.quat_xyzw, pin.q)
+    default = run_dexgraspbench(_world(case), pin.wrist_pos, case.quat_xyzw, pin.q)
+    assert w.hand_asset.open_delta == 0.0 and out.success
+    assert out.close_displacement_m != default.close_displacement_m
+
+
 def test_hand_10cm_away_fails(pinch_cases):
     case = pinch_cases(HAND)
     pin = case.pinch

@@ -33,7 +33,7 @@ import gc
 import json
 import logging
 import multiprocessing as mp
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
@@ -71,6 +71,10 @@ class DexGraspBenchConfig:
     ``armature`` 2e-4 kg m^2 (shadow; allegro's links are heavier, ours need it to
     stay stable at kp 5 and 4 ms); ``max_force`` 3 N m (shadow's unified forcerange;
     allegro has none), on prismatic joints too (the benchmark has no prismatic hand).
+    ``pregrasp_open_delta`` (this project's choice, not the benchmark's): the fraction of the way to the
+    opening limits the pre-grasp pose takes; None: the spec controller's open delta (or ``sim.open_delta``),
+    0: the pre-grasp is the grasp (see docs/physics_engines.md: the open pose of some thumbs swings
+    into the object).
     """
 
     time_step: float = 0.004
@@ -94,6 +98,7 @@ class DexGraspBenchConfig:
     joint_damping: float = 0.1
     armature: float = 2e-4
     max_force: float = 3.0
+    pregrasp_open_delta: float | None = None
 
     @property
     def profile(self) -> SimProfile:
@@ -115,6 +120,8 @@ class DexGraspBenchWorld(MujocoWorld):
 
     def __init__(self, hand: HandAsset, record, config: SimConfig, bench: DexGraspBenchConfig | None = None):
         self.bench = bench or DexGraspBenchConfig()
+        if self.bench.pregrasp_open_delta is not None:
+            hand = replace(hand, open_delta=float(self.bench.pregrasp_open_delta))
         super().__init__(hand, record, config)
         import mujoco
 
@@ -123,8 +130,6 @@ class DexGraspBenchWorld(MujocoWorld):
 
     def _scaled(self, record):
         """The object at the benchmark's mass (inertia scaled with it: the density changes)."""
-        from dataclasses import replace
-
         m = self.bench.object_mass
         if m is None:
             return record
