@@ -12,7 +12,7 @@ def free_displacements(cfg: SimConfig, prof: SimProfile) -> list[float]:
 
     Semi-implicit Euler, n steps of dt at acceleration a: x = a dt^2 n (n + 1) / 2, v = a dt n.
     """
-    a, dt, n = prof.force_per_mass, cfg.dt, cfg.force_steps * cfg.substeps
+    a, dt, n = prof.force_per_mass, cfg.force_dt, cfg.force_steps * cfg.force_step_count
     pos, vel, out = np.zeros(3), np.zeros(3), []
     for d in cfg.directions:
         u = direction_vector(d)

@@ -76,10 +76,11 @@ def test_drives_close_at_the_reference_rate(cube_record, tmp_path):
     world.close()
 
 
-@pytest.mark.parametrize("profile", ["reference", "strict"])
-def test_object_alone_moves_as_f_equals_ma(profile, cube_record, tmp_path):
-    """No hand near it: the object leaves at once, along the analytic free path of the six forces."""
-    cfg = SimConfig(stop_on_failure=False)
+@pytest.mark.parametrize("profile,force_substeps", [("reference", None), ("strict", None), ("reference", 1)])
+def test_object_alone_moves_as_f_equals_ma(profile, force_substeps, cube_record, tmp_path):
+    """No hand near it: the object leaves at once, along the analytic free path of the six forces
+    (with the force phases' own physics step where ``force_substeps`` sets one)."""
+    cfg = SimConfig(stop_on_failure=False, force_substeps=force_substeps)
     world = _world("tests/hand_specs/gripper2.yaml", cube_record, tmp_path, cfg)
     prof = getattr(cfg, profile)
     out = run_six_direction(world, FAR, np.array([0, 0, 0, 1.0]), np.zeros(3), prof)
@@ -87,11 +88,12 @@ def test_object_alone_moves_as_f_equals_ma(profile, cube_record, tmp_path):
     assert out.close_displacement_m == 0.0 and out.contacts_after_close == 0
     np.testing.assert_allclose(out.displacement_m, free_displacements(cfg, prof), rtol=1e-6)
     assert out.displacement_m[0] > 0.02  # it fails the test in the first phase
+    assert out.steps == cfg.close_steps * cfg.substeps + len(cfg.directions) * cfg.force_steps * cfg.force_step_count
     world.close()
 
 
 def test_stop_on_failure_and_unstable(cube_record, tmp_path):
-    world = _world("tests/hand_specs/gripper2.yaml", cube_record, tmp_path, SimConfig())
+    world = _world("tests/hand_specs/gripper2.yaml", cube_record, tmp_path, SimConfig(stop_at_threshold=False))
     out = run_six_direction(world, FAR, np.array([0, 0, 0, 1.0]), np.zeros(3), world.config.reference)
     assert out.failure_reason == "no_contact" and np.isfinite(out.displacement_m[0])
     assert np.all(np.isnan(out.displacement_m[1:]))  # not simulated past the first failed phase
@@ -160,3 +162,111 @@ def test_optimised_grasps_do_not_see_each_other(cube_record, tmp_path):
         assert a.failure_reason == b.failure_reason and a.steps == b.steps
         assert np.array_equal(a.displacement_m, b.displacement_m, equal_nan=True)
         assert np.array_equal(a.q_after_close, b.q_after_close, equal_nan=True)
+
+
+def test_stop_at_threshold_ends_the_failing_phase(cube_record, tmp_path):
+    """A free object: the early stop gives the same verdict at the first control step past 2 cm, not after 1 s."""
+    outs = {}
+    for early in (False, True):
+        cfg = SimConfig(stop_at_threshold=early)
+        with _world("tests/hand_specs/gripper2.yaml", cube_record, tmp_path, cfg) as world:
+            outs[early] = run_six_direction(world, FAR, np.array([0, 0, 0, 1.0]), np.zeros(3), cfg.reference)
+    full, early = outs[False], outs[True]
+    assert (full.success, full.failure_reason) == (early.success, early.failure_reason) == (False, "no_contact")
+    # the analytic free path: the first control step n whose displacement reaches the threshold
+    a, dt, sub = cfg.reference.force_per_mass, cfg.dt, cfg.substeps
+    n = next(n for n in range(1, cfg.force_steps + 1) if a * dt * dt * (n * sub) * (n * sub + 1) / 2 >= 0.02)
+    assert early.steps == (cfg.close_steps + n) * sub < full.steps
+    assert 0.02 <= early.displacement_m[0] < full.displacement_m[0]
+    np.testing.assert_allclose(early.displacement_m[0], a * dt * dt * (n * sub) * (n * sub + 1) / 2, rtol=1e-6)
+
+
+@pytest.mark.skipif("allegro" not in builtin_names(), reason="no built-in allegro hand")
+@pytest.mark.parametrize("early", [False, True])
+def test_a_grasp_after_a_stopped_one_is_a_fresh_grasp(early, cube_record, tmp_path):
+    """The world's hand and object bodies are reused: a grasp stopped with the object in flight (or pushed
+    out of the fingers) must leave no velocity, pose, joint state or contact behind. Each optimised grasp,
+    run right after such grasps, gives the bits of the same grasp in a fresh world, in both profiles."""
+    cfg = SimConfig(stop_at_threshold=early)
+    model = HandModel.load("allegro")
+    asset = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp_path, model.name), cfg)
+    if asset.dof != len(ALLEGRO_CUBE_GRASPS[0][2]):
+        pytest.skip("the allegro spec changed its joints")
+    grasps = [(np.array(p), wxyz_to_xyzw(np.array(q) / np.linalg.norm(q)), np.array(j)) for p, q, j in ALLEGRO_CUBE_GRASPS]
+    away = (FAR, np.array([0, 0, 0, 1.0]), grasps[0][2])  # the object flies off: stopped mid-phase when early
+    seq = []
+    with SimWorld(asset, cube_record, cfg) as w:
+        for g in grasps[:2]:
+            first = run_six_direction(w, *away, cfg.strict)
+            assert not first.success and np.isfinite(first.displacement_m[0])
+            seq.append([run_six_direction(w, *g, prof) for prof in cfg.profiles])
+    fresh = []
+    for g in grasps[:2]:
+        with SimWorld(asset, cube_record, cfg) as w:
+            fresh.append([run_six_direction(w, *g, prof) for prof in cfg.profiles])
+    for a_, b_ in zip(seq, fresh):
+        for a, b in zip(a_, b_):
+            assert (a.success, a.failure_reason, a.steps) == (b.success, b.failure_reason, b.steps)
+            assert np.array_equal(a.displacement_m, b.displacement_m, equal_nan=True)
+            assert np.array_equal(a.q_after_close, b.q_after_close, equal_nan=True)
+            assert a.close_displacement_m == b.close_displacement_m and a.contacts_after_close == b.contacts_after_close
+
+
+class _Still:
+    """A stand-in world whose object and joints follow a given list of states, one per call."""
+
+    def __init__(self, states):
+        self.states = iter(states)
+
+    def object_pose(self):
+        self.now = next(self.states)
+        return self.now[:3], self.now[3:7]
+
+    def actuated_positions(self):
+        return self.now[7:]
+
+
+def test_settling_needs_the_whole_window_still():
+    """At rest only after ``window`` steps that moved less than the tolerance, in position, angle and joints alike."""
+    from cedex.sim.six_direction import Settling
+
+    rest = np.array([0.01, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.3, 0.4])
+    still = [rest + 1e-7 * k for k in range(6)]
+    w, s = _Still(still), Settling(3, 1e-5)
+    assert [s.settled(w) for _ in range(6)] == [False] * 3 + [True] * 3
+    for i, what in ((0, "position"), (8, "joint")):
+        moving = [rest.copy() for _ in range(6)]
+        moving[-1][i] += 2e-5  # one coordinate moved more than the tolerance over the window
+        w, s = _Still(moving), Settling(3, 1e-5)
+        assert [s.settled(w) for _ in range(6)] == [False] * 3 + [True, True, False], what
+    turning = [rest.copy() for _ in range(5)]
+    c, sn = np.cos(1e-5), np.sin(1e-5)  # a 2e-5 rad turn about z
+    turning[-1][3:7] = [c, 0.0, 0.0, sn]
+    w, s = _Still(turning), Settling(3, 1e-5)
+    assert [s.settled(w) for _ in range(5)] == [False] * 3 + [True, False]
+    w, s = _Still(still), Settling(0, 1e-5)
+    assert not any(s.settled(w) for _ in range(6))  # 0: never at rest
+
+
+@pytest.mark.skipif("allegro" not in builtin_names(), reason="no built-in allegro hand")
+def test_a_held_grasp_settles_with_the_same_verdict(cube_record, tmp_path):
+    """A held optimised grasp comes to rest in its force phases: the settled run skips most of them and keeps
+    the verdict and the displacements within the tolerance's reach; its trajectory repeats the resting state."""
+    model = HandModel.load("allegro")
+    base = SimConfig()
+    asset = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp_path, model.name), base)
+    if asset.dof != len(ALLEGRO_CUBE_GRASPS[0][2]):
+        pytest.skip("the allegro spec changed its joints")
+    p, q, j = ALLEGRO_CUBE_GRASPS[0]
+    g = (np.array(p), wxyz_to_xyzw(np.array(q) / np.linalg.norm(q)), np.array(j))
+    outs = {}
+    for settle in (0, 10):
+        cfg = base.with_(settle_steps=settle)
+        with SimWorld(asset, cube_record, cfg) as w:
+            outs[settle] = run_six_direction(w, *g, cfg.reference, trajectory=True)
+    full, settled = outs[0], outs[10]
+    assert full.success and settled.success
+    assert settled.steps < full.steps - base.force_steps * base.substeps  # more than a phase's worth skipped
+    np.testing.assert_allclose(settled.displacement_m, full.displacement_m, atol=1e-3)
+    assert np.array_equal(settled.q_after_close, full.q_after_close)  # the closing is never shortened
+    assert np.all(np.isfinite(settled.trajectory.object_pos)) and np.all(np.isfinite(settled.trajectory.q))

@@ -277,6 +277,8 @@ properties:
           velocity_gain: {$ref: "#/$defs/nonnegnum"}
           armature: {$ref: "#/$defs/nonnegnum", description: "kg m^2 added to every finger joint (MuJoCo only)"}
       solver_iterations: {$ref: "#/$defs/posint"}
+      force_substeps: {anyOf: [{$ref: "#/$defs/posint"}, {type: "null"}], description: "physics steps a control step in the force phases (pybullet; null: substeps)"}
+      force_solver_iterations: {anyOf: [{$ref: "#/$defs/posint"}, {type: "null"}], description: "pybullet's solver iterations in the force phases (null: solver_iterations)"}
       friction_anchor: {type: boolean}
       open_delta: {anyOf: [{$ref: "#/$defs/fraction"}, {type: "null"}]}
       close_delta: {anyOf: [{$ref: "#/$defs/fraction"}, {type: "null"}]}
@@ -285,6 +287,9 @@ properties:
       max_linear_speed: {$ref: "#/$defs/posnum"}
       max_angular_speed: {$ref: "#/$defs/posnum"}
       stop_on_failure: {type: boolean}
+      stop_at_threshold: {type: boolean, description: "with stop_on_failure: a failing phase ends at the control step its displacement reaches the threshold"}
+      settle_steps: {$ref: "#/$defs/nonnegint", description: "a force phase ends once the object and joints moved under settle_tolerance over this many control steps (0: off)"}
+      settle_tolerance: {$ref: "#/$defs/posnum", description: "m and rad, see settle_steps"}
       contact_distance: {$ref: "#/$defs/posnum"}
       engines:
         type: array

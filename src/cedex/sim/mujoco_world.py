@@ -170,13 +170,15 @@ class MujocoWorld:
         self._force = np.zeros(3)
         self.mj.mj_forward(m, d)
 
-    def step(self, force: np.ndarray | None = None) -> None:
-        """One control step: ``substeps`` physics steps with the world-frame force (N) at the COM."""
+    def step(self, force: np.ndarray | None = None) -> int:
+        """One control step: ``substeps`` physics steps with the world-frame force (N) at the COM; returns their
+        number (``force_substeps`` and ``force_solver_iterations`` are pybullet's)."""
         f = np.zeros(3) if force is None else np.asarray(force, dtype=np.float64)
         self.data.xfrc_applied[self.obj, :3] = f
         self.data.xfrc_applied[self.obj, 3:] = 0.0
         for _ in range(self.config.substeps):
             self.mj.mj_step(self.model, self.data)
+        return self.config.substeps
 
     def blown(self) -> bool:
         """Non-finite object velocity, or faster than the config's limits."""

@@ -107,7 +107,11 @@ class SimConfig:
     50). The reference PhysX validator uses 8 TGS position iterations; PGS needs
     several times more: on optimised Shadow grasps, 20 iterations keep 95 % of the
     reference profile's outcomes of 100 but lose a quarter of the strict
-    successes, 50 keep 97 % and 80 %. ``friction_anchor`` turns on pybullet's positional friction correction (static
+    successes, 50 keep 97 % and 80 %. ``force_substeps`` / ``force_solver_iterations``
+    (pybullet only; None: the closing's ``substeps`` / ``solver_iterations``) give the
+    force phases a coarser physics step or fewer iterations than the closing (cheaper;
+    they change outcomes as much as any change of the physics: docs/physics_engines.md,
+    "Speed of the pybullet test"). ``friction_anchor`` turns on pybullet's positional friction correction (static
     friction that holds without creeping, like PhysX's anchored patch friction of
     the reference validator; without it a pinched object drifts under a constant
     force). ``density`` of None keeps the object file's mass (which already uses 500 kg/m^3);
@@ -115,7 +119,14 @@ class SimConfig:
     ``max_penetration`` are not simulated (failure ``penetration``; None: simulate all).
     ``stop_on_failure`` ends a grasp's simulation after the first force phase whose
     displacement reaches the threshold; the later phases' displacements are NaN
-    (success is the same either way). ``contact_distance`` is the filter stage's
+    (success is the same either way). ``stop_at_threshold`` (with ``stop_on_failure``)
+    ends that phase too at the first control step whose displacement reaches the
+    threshold; its ``displacement_m`` is then the displacement at that step.
+    ``settle_steps`` > 0 ends a force phase early once the grasp is at rest under its
+    force: the object's position (m), orientation and every joint (rad) moved less than
+    ``settle_tolerance`` over the last ``settle_steps`` control steps; its displacement
+    is then the one at that step, and the next phase starts from there (a trajectory
+    repeats the resting state over the skipped steps). ``contact_distance`` is the filter stage's
     touch distance for surface coverage. ``engines``: the simulators that run the test
     (pybullet always, the reference; ``mujoco`` beside it, :mod:`.mujoco_world`);
     ``success_rule`` says which decides ``success`` (``both``: held in both).
@@ -132,6 +143,8 @@ class SimConfig:
     displacement_threshold: float = 0.02
     drive: DriveConfig = field(default_factory=DriveConfig)
     solver_iterations: int = 50
+    force_substeps: int | None = None
+    force_solver_iterations: int | None = None
     friction_anchor: bool = True
     open_delta: float | None = None
     close_delta: float | None = None
@@ -140,6 +153,9 @@ class SimConfig:
     max_linear_speed: float = 20.0
     max_angular_speed: float = 1000.0
     stop_on_failure: bool = True
+    stop_at_threshold: bool = True
+    settle_steps: int = 10
+    settle_tolerance: float = 3e-5
     contact_distance: float = 0.005
     engines: tuple[str, ...] = ("pybullet",)
     success_rule: str = "pybullet"
@@ -171,6 +187,14 @@ class SimConfig:
             bad("mujoco_impratio", "a number >= 1", self.mujoco_impratio)
         if self.mujoco_condim not in (3, 4, 6):
             bad("mujoco_condim", "3, 4 or 6", self.mujoco_condim)
+        if not (isinstance(self.settle_steps, int) and not isinstance(self.settle_steps, bool) and self.settle_steps >= 0):
+            bad("settle_steps", "an integer >= 0 (0: every phase runs its full duration)", self.settle_steps)
+        if not (isinstance(self.settle_tolerance, (int, float)) and self.settle_tolerance > 0):
+            bad("settle_tolerance", "a positive distance in m (and angle in rad)", self.settle_tolerance)
+        for name in ("force_substeps", "force_solver_iterations"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):
+                bad(name, "an integer >= 1 or null (the closing's value)", v)
         if not (isinstance(self.solver_iterations, int) and self.solver_iterations >= 1):
             bad("solver_iterations", "an integer >= 1", self.solver_iterations)
         if not self.directions or any(d not in DIRECTIONS for d in self.directions):
@@ -199,6 +223,21 @@ class SimConfig:
     def dt(self) -> float:
         """Physics step (s)."""
         return self.time_step / self.substeps
+
+    @property
+    def force_step_count(self) -> int:
+        """Physics steps of a control step in the force phases."""
+        return self.substeps if self.force_substeps is None else self.force_substeps
+
+    @property
+    def force_dt(self) -> float:
+        """Physics step (s) of the force phases."""
+        return self.time_step / self.force_step_count
+
+    @property
+    def force_iterations(self) -> int:
+        """pybullet's solver iterations in the force phases."""
+        return self.solver_iterations if self.force_solver_iterations is None else self.force_solver_iterations
 
     @property
     def close_steps(self) -> int:

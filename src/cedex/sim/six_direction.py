@@ -19,6 +19,9 @@ penalised. They measure once, after the six phases; the protocol's "stays under
 under ``displacement_threshold`` (2 cm) and the simulation stayed finite. With
 ``stop_on_failure`` the phases after the first failed one are not simulated and
 their displacements are NaN (success and failure reason are the same either way).
+With ``stop_at_threshold`` as well, the failing phase itself ends at the first control
+step whose displacement reaches the threshold (its displacement is that step's): a
+failing grasp then costs a fraction of a phase instead of a whole one.
 
 Failure reasons (``failure_reason``), first that applies:
   ``ok``           success;
@@ -88,6 +91,36 @@ class Outcome:
         return cls(False, reason, np.full(n_dir, np.nan), float("nan"), np.full(dof, np.nan), 0, 0)
 
 
+class Settling:
+    """Has the grasp come to rest? The object's position (m), its orientation and the joints (rad) have each
+    moved less than ``tolerance`` over the last ``window`` control steps (0: never at rest)."""
+
+    def __init__(self, window: int, tolerance: float):
+        self.window, self.tolerance = window, tolerance
+        self.history: list[np.ndarray] = []
+
+    def settled(self, world) -> bool:
+        if self.window <= 0:
+            return False
+        pos, quat = world.object_pose()
+        state = np.concatenate([pos, quat, world.actuated_positions()])
+        self.history.append(state)
+        if len(self.history) <= self.window:
+            return False
+        then = self.history.pop(0)
+        dq = abs(float(np.dot(quat, then[3:7])))  # rotation angle between the two orientations: 2 acos |<q, q'>|
+        angle = 2.0 * float(np.arccos(min(1.0, dq)))
+        return (float(np.max(np.abs(state[:3] - then[:3]))) < self.tolerance and angle < self.tolerance
+                and float(np.max(np.abs(state[7:] - then[7:]), initial=0.0)) < self.tolerance)
+
+
+def _reached(p: np.ndarray, p0: np.ndarray, threshold: float) -> bool:
+    """Has the object (3,) moved ``threshold`` m from p0 (3,)? Non-finite positions count (the phase's end check
+    then reports the grasp unstable)."""
+    d = float(np.linalg.norm(p - p0))
+    return not d < threshold
+
+
 def trajectory_length(config: SimConfig) -> int:
     return 1 + config.close_steps + len(config.directions) * config.force_steps
 
@@ -119,6 +152,14 @@ def run_six_direction(world: "SimWorld | MujocoWorld", wrist_pos: np.ndarray, wr
             traj.object_pos[t], traj.object_quat_wxyz[t] = world.object_pose()
             traj.q[t] = world.actuated_positions()
 
+    def hold(n: int) -> None:
+        """The trajectory of ``n`` control steps skipped at rest: the last state repeated."""
+        nonlocal t
+        if traj is not None and n > 0:
+            for a in (traj.object_pos, traj.object_quat_wxyz, traj.q):
+                a[t + 1:t + 1 + n] = a[t]
+        t += n
+
     def outcome(success, reason, close_disp=float("nan"), q_after=None, contacts=0) -> Outcome:
         return Outcome(success, reason, disp, close_disp, np.full(hand.dof, np.nan) if q_after is None else q_after,
                        contacts, steps, traj)
@@ -126,8 +167,7 @@ def run_six_direction(world: "SimWorld | MujocoWorld", wrist_pos: np.ndarray, wr
     start = world.object_position()
     record()
     for _ in range(cfg.close_steps):
-        world.step()
-        steps += cfg.substeps
+        steps += world.step()
         t += 1
         record()
         if world.blown():
@@ -141,15 +181,21 @@ def run_six_direction(world: "SimWorld | MujocoWorld", wrist_pos: np.ndarray, wr
 
     magnitude = profile.force_per_mass * world.mass
     failed_at = None
+    early = cfg.stop_on_failure and cfg.stop_at_threshold
     for k, d in enumerate(cfg.directions):
         force = (magnitude * direction_vector(d)).tolist()
-        for _ in range(cfg.force_steps):
-            world.step(force)
-            steps += cfg.substeps
+        rest = Settling(cfg.settle_steps, cfg.settle_tolerance)
+        for n in range(cfg.force_steps):
+            steps += world.step(force)
             t += 1
             record()
             if world.blown():
                 return outcome(False, UNSTABLE, close_disp, q_after, contacts)
+            if early and _reached(world.object_position(), p0, cfg.displacement_threshold):
+                break  # the phase has failed: its displacement is this step's (checked below)
+            if rest.settled(world):
+                hold(cfg.force_steps - 1 - n)  # at rest under this force: the rest of the phase changes nothing
+                break
         pk = world.object_position()
         if not np.all(np.isfinite(pk)):
             return outcome(False, UNSTABLE, close_disp, q_after, contacts)

@@ -163,10 +163,16 @@ class SimWorld:
             if rows:
                 self._drives.append((body, rows, [where[self.hand_asset.model_joint_names[r]][1] for r in rows]))
         self._actuated = [where[n] for n in self.hand_asset.joint_names]  # (D,) (body, joint)
+        # read per body (one getJointStates call each: the settling check reads the joints every control step)
+        self._actuated_by_body = [(b, [j for bb, j in self._actuated if bb == b]) for b in self.bodies
+                                  if any(bb == b for bb, _ in self._actuated)]
+        read = [(b, j) for b, joints in self._actuated_by_body for j in joints]
+        self._actuated_order = np.array([read.index(bj) for bj in self._actuated], dtype=np.int64)  # read -> q order
         self.obj = load_into_pybullet(self.record, cid)
         info = p.getDynamicsInfo(self.obj, -1, physicsClientId=cid)
         self._com_local = np.asarray(info[3], dtype=np.float64)
         self._com_orn_local = np.asarray(info[4], dtype=np.float64)
+        self._com_inverse = p.invertTransform(info[3], info[4])
         # dynamics that every grasp shares; friction is set per profile in reset()
         anchor = 1 if cfg.friction_anchor else 0
         # the hand's bodies touch the object, never each other (no self-collision; chains of one hand overlap at joints)
@@ -181,6 +187,7 @@ class SimWorld:
                          frictionAnchor=anchor, activationState=awake, physicsClientId=cid)
         p.setCollisionFilterGroupMask(self.obj, -1, 2, 1, physicsClientId=cid)
         self._state = p.saveState(physicsClientId=cid)
+        self._forcing = False  # the force phases' solver settings are on (see _begin_force_phases)
         self.mass = float(self.record.mass)
 
     def close(self) -> None:
@@ -218,14 +225,24 @@ class SimWorld:
         for body, link in self.body_links:
             p.changeDynamics(body, link, lateralFriction=profile.hand_friction, physicsClientId=cid)
         p.changeDynamics(self.obj, -1, lateralFriction=profile.object_friction, physicsClientId=cid)
-        gain = cfg.drive.position_gain(cfg.dt)
         for body, rows, joints in self._drives:
             for r, j in zip(rows, joints):
                 p.resetJointState(body, j, float(q_model[r]), 0.0, physicsClientId=cid)
+        self._target = np.asarray(q_target_model, dtype=np.float64)
+        if self._forcing:  # the previous grasp ended in its force phases: the closing's step and iterations again
+            self._set_solver(cfg.dt, cfg.solver_iterations)
+        self._forcing = False
+        self._drive(cfg.dt)
+
+    def _drive(self, dt: float) -> None:
+        """Every joint's position motor toward the grasp's target, its gain for physics step ``dt`` (s)."""
+        p, cid, cfg = self.p, self.client, self.config
+        gain = cfg.drive.position_gain(dt)
+        for body, rows, joints in self._drives:
             n = len(joints)
             p.setJointMotorControlArray(
                 body, joints, p.POSITION_CONTROL,
-                targetPositions=[float(q_target_model[r]) for r in rows],
+                targetPositions=[float(self._target[r]) for r in rows],
                 targetVelocities=[0.0] * n,
                 forces=[cfg.drive.max_force_prismatic if self.hand_asset.prismatic[r] else cfg.drive.max_force
                         for r in rows],
@@ -233,6 +250,19 @@ class SimWorld:
                 velocityGains=[cfg.drive.velocity_gain] * n,
                 physicsClientId=cid,
             )
+
+    def _set_solver(self, dt: float, iterations: int) -> None:
+        self.p.setPhysicsEngineParameter(fixedTimeStep=dt, numSolverIterations=iterations, physicsClientId=self.client)
+
+    def _begin_force_phases(self) -> None:
+        """The force phases' physics step and solver iterations (``force_substeps``, ``force_solver_iterations``),
+        where they differ from the closing's; the drives' gains follow the step."""
+        cfg = self.config
+        self._forcing = True
+        if (cfg.force_dt, cfg.force_iterations) != (cfg.dt, cfg.solver_iterations):
+            self._set_solver(cfg.force_dt, cfg.force_iterations)
+            if cfg.force_dt != cfg.dt:
+                self._drive(cfg.force_dt)
 
     def _flush_contacts(self) -> None:
         """Forget the previous grasp's contacts. ``restoreState`` resets the bodies but not the
@@ -246,14 +276,22 @@ class SimWorld:
         p.performCollisionDetection(physicsClientId=cid)
         p.setCollisionFilterGroupMask(self.obj, -1, 2, 1, physicsClientId=cid)
 
-    def step(self, force: np.ndarray | None = None) -> None:
-        """One control step: ``substeps`` physics steps, the world-frame force (N) applied at the COM before each."""
+    def step(self, force: np.ndarray | None = None) -> int:
+        """One control step: physics steps (``substeps`` while closing, ``force_substeps`` under a force), the
+        world-frame force (N) applied at the COM before each. Returns the number of physics steps."""
         p, cid = self.p, self.client
-        for _ in range(self.config.substeps):
+        if force is None:
+            n = self.config.substeps
+        else:
+            if not self._forcing:
+                self._begin_force_phases()
+            n = self.config.force_step_count
+        for _ in range(n):
             if force is not None:
                 com, _ = p.getBasePositionAndOrientation(self.obj, physicsClientId=cid)
                 p.applyExternalForce(self.obj, -1, force, com, p.WORLD_FRAME, physicsClientId=cid)
             p.stepSimulation(physicsClientId=cid)
+        return n
 
     def blown(self) -> bool:
         """Non-finite object velocity, or faster than the config's limits (plain floats: called every control step)."""
@@ -276,11 +314,11 @@ class SimWorld:
 
     def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Object frame position (3,) and orientation (4,) wxyz in the world."""
-        from ..objects.collision import object_pose
-        from ..rotations import xyzw_to_wxyz
-
-        pos, orn = object_pose(self.obj, self.client)
-        return np.asarray(pos, dtype=np.float64), xyzw_to_wxyz(np.asarray(orn, dtype=np.float64))
+        p, cid = self.p, self.client
+        pos_c, orn_c = p.getBasePositionAndOrientation(self.obj, physicsClientId=cid)
+        # as cedex.objects.collision.object_pose, the inverse of the inertial offset kept (read every control step)
+        pos, (x, y, z, w) = p.multiplyTransforms(pos_c, orn_c, *self._com_inverse)
+        return np.asarray(pos, dtype=np.float64), np.array([w, x, y, z], dtype=np.float64)
 
     def object_velocity(self) -> tuple[np.ndarray, np.ndarray]:
         lin, ang = self.p.getBaseVelocity(self.obj, physicsClientId=self.client)
@@ -289,7 +327,8 @@ class SimWorld:
     def actuated_positions(self) -> np.ndarray:
         """Joint positions (D,) in q order."""
         p, cid = self.p, self.client
-        return np.asarray([p.getJointState(b, j, physicsClientId=cid)[0] for b, j in self._actuated], dtype=np.float64)
+        q = [st[0] for b, joints in self._actuated_by_body for st in p.getJointStates(b, joints, physicsClientId=cid)]
+        return np.asarray(q, dtype=np.float64)[self._actuated_order]
 
     def contact_count(self) -> int:
         p, cid = self.p, self.client
