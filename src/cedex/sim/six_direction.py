@@ -37,6 +37,8 @@ Failure reasons (``failure_reason``), first that applies:
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -93,25 +95,27 @@ class Outcome:
 
 class Settling:
     """Has the grasp come to rest? The object's position (m), its orientation and the joints (rad) have each
-    moved less than ``tolerance`` over the last ``window`` control steps (0: never at rest)."""
+    moved less than ``tolerance`` over the last ``window`` control steps (0: never at rest). Plain floats:
+    it runs every control step."""
 
     def __init__(self, window: int, tolerance: float):
         self.window, self.tolerance = window, tolerance
-        self.history: list[np.ndarray] = []
+        self.history: deque[list[float]] = deque()
 
     def settled(self, world) -> bool:
         if self.window <= 0:
             return False
         pos, quat = world.object_pose()
-        state = np.concatenate([pos, quat, world.actuated_positions()])
+        state = pos.tolist() + quat.tolist() + world.actuated_positions().tolist()
         self.history.append(state)
         if len(self.history) <= self.window:
             return False
-        then = self.history.pop(0)
-        dq = abs(float(np.dot(quat, then[3:7])))  # rotation angle between the two orientations: 2 acos |<q, q'>|
-        angle = 2.0 * float(np.arccos(min(1.0, dq)))
-        return (float(np.max(np.abs(state[:3] - then[:3]))) < self.tolerance and angle < self.tolerance
-                and float(np.max(np.abs(state[7:] - then[7:]), initial=0.0)) < self.tolerance)
+        then = self.history.popleft()
+        tol = self.tolerance
+        dot = abs(sum(a * b for a, b in zip(state[3:7], then[3:7])))
+        angle = 2.0 * math.acos(min(1.0, dot))  # the rotation between the two orientations
+        return (angle < tol and all(abs(a - b) < tol for a, b in zip(state[:3], then[:3]))
+                and all(abs(a - b) < tol for a, b in zip(state[7:], then[7:])))
 
 
 def _reached(p: np.ndarray, p0: np.ndarray, threshold: float) -> bool:
