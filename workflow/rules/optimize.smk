@@ -1,6 +1,7 @@
-# Grasp optimisation: one job per hand x shard; the job runs `cedex optimize` for every
-# object of its shard (workflow/scripts/shard.py, one process) and writes one grasps file
-# per object. Settings: config `optimize` -> results/config/optimize.yaml.
+# Grasp optimisation: one job per hand x shard; the job runs one `cedex optimize` over all
+# objects of its shard (workflow/scripts/shard.py, one process), their contact maps optimised
+# together in batches of `optimize.batch_poses` grasps, and writes one grasps file per object.
+# Settings: config `optimize` -> results/config/optimize.yaml.
 # One rule per hand x shard with wildcard-free outputs, so Snakemake's output index finds a
 # file's producer directly (a {hand} wildcard would make it scan every shard rule per file).
 

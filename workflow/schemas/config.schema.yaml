@@ -206,6 +206,13 @@ properties:
       n_init:
         $ref: "#/$defs/posint"
         description: M, initial wrist poses per contact map
+      batch_poses:
+        type: integer
+        minimum: 1
+        maximum: 65536
+        description: >-
+          most grasps optimised together: the contact maps (M grasps each, at least one map per
+          batch) of all objects of a shard share batches up to this size
       iterations: {$ref: "#/$defs/nonnegint"}
       penetration_iterations: {$ref: "#/$defs/nonnegint"}
       penetration_probe_points: {$ref: "#/$defs/posint"}

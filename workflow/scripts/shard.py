@@ -7,11 +7,13 @@
     python shard.py filter --hand H --config CFG [--workers N] [--trajectory F1.h5] \
         --object O1.h5 O2.h5 --grasps G1.h5 G2.h5 --out F1.h5 F2.h5
 
-The i-th object goes with the i-th contacts/grasps file and the i-th output. Each object is
-exactly one `cedex contact sample` / `cedex optimize` / `cedex filter` call (same arguments,
-same output file, written atomically), made through `cedex.cli.main` so that the
-interpreter, torch and the hand model load once per shard instead of once per object. `--trajectory` lists the
-outputs whose physics test also records the object's trajectory.
+The i-th object goes with the i-th contacts/grasps file and the i-th output. For contacts and
+filter each object is exactly one `cedex contact sample` / `cedex filter` call (same arguments,
+same output file, written atomically); optimize is one `cedex optimize` call over all the
+shard's objects, whose contact maps are optimised together in batches (the config's
+`batch_poses`), one grasps file per object. The calls go through `cedex.cli.main` so that the
+interpreter, torch and the hand model load once per shard instead of once per object.
+`--trajectory` lists the outputs whose physics test also records the object's trajectory.
 """
 
 from __future__ import annotations
@@ -53,26 +55,33 @@ def main(argv=None) -> int:
 
     from cedex.cli import main as cedex
 
+    if args.stage == "optimize":
+        return _call(cedex, ["optimize", "--hand", args.hand, "--object", *args.object, "--contacts", *second,
+                             "--out", *args.out, "--config", args.config, "--threads", str(args.threads),
+                             "--no-progress"], "1/1", f"{len(args.out)} grasps files")
     n = len(args.out)
     for i, (obj, src, out) in enumerate(zip(args.object, second, args.out)):
         if args.stage == "contacts":
             cmd = ["contact", "sample", "--checkpoint", args.checkpoint, "--object", obj, "--out", out,
                    "-k", str(args.k), "--seed", str(args.seed), "--threads", str(args.threads)]
-        elif args.stage == "optimize":
-            cmd = ["optimize", "--hand", args.hand, "--object", obj, "--contacts", src, "--out", out,
-                   "--config", args.config, "--threads", str(args.threads), "--no-progress"]
         else:
             cmd = ["filter", "--hand", args.hand, "--grasps", src, "--object", obj, "--out", out,
                    "--config", args.config, "--workers", str(args.workers), "--no-progress"]
             if out in args.trajectory:
                 cmd.append("--trajectory")
-        t0 = time.perf_counter()
-        print(f"[{i + 1}/{n}] cedex {' '.join(cmd)}", flush=True)
-        rc = cedex(cmd)
-        print(f"[{i + 1}/{n}] {out}: exit {rc}, {time.perf_counter() - t0:.1f} s", flush=True)
+        rc = _call(cedex, cmd, f"{i + 1}/{n}", out)
         if rc:
             return rc
     return 0
+
+
+def _call(cedex, cmd: list[str], step: str, what: str) -> int:
+    """One `cedex` command, logged with its exit status and wall time."""
+    t0 = time.perf_counter()
+    print(f"[{step}] cedex {' '.join(cmd)}", flush=True)
+    rc = cedex(cmd)
+    print(f"[{step}] {what}: exit {rc}, {time.perf_counter() - t0:.1f} s", flush=True)
+    return rc
 
 
 if __name__ == "__main__":

@@ -452,7 +452,7 @@ class HandModel:
 
     def hand_sdf_candidates(self, pose: HandPose, points: torch.Tensor, candidates: int) -> torch.Tensor:
         """(B, C) signed distance from the whole hand at each configuration's ``candidates``
-        points (N, 3) nearest to its shapes' bounding spheres; see
+        points (N, 3), or its own (B, N, 3), nearest to its shapes' bounding spheres; see
         :meth:`ShapeSet.hand_sdf_candidates`. For penetration sums over many points."""
         return self.shapes.hand_sdf_candidates(pose.links, points, candidates)
 

@@ -253,7 +253,7 @@ class ShapeSet:
 
     def bound_gap(self, link_poses: torch.Tensor, points: torch.Tensor) -> torch.Tensor:
         """Broad phase: distance from each point to the nearest shape's bounding sphere,
-        negative inside one. link_poses (B, L, 4, 4), points (N, 3) -> (B, N).
+        negative inside one. link_poses (B, L, 4, 4), points (N, 3) or (B, N, 3) -> (B, N).
 
         A point with a positive gap is outside every shape, so its hand SDF is positive."""
         with torch.no_grad():
@@ -266,14 +266,16 @@ class ShapeSet:
         """Signed distance from the whole hand at the ``candidates`` points of each
         configuration nearest to (or inside) a shape's bounding sphere: (B, C).
 
-        ``points`` (N, 3) are shared by all configurations. Every point inside the hand is
-        among them while at most C points lie in a bounding sphere, so a penetration sum
-        over them equals the one over all N points at a fraction of the cost. No host sync.
+        ``points`` (N, 3) shared by all configurations, or (B, N, 3) one set each (grasps of
+        different objects). Every point inside the hand is among them while at most C points
+        lie in a bounding sphere, so a penetration sum over them equals the one over all N
+        points at a fraction of the cost. No host sync.
         """
-        N = points.shape[0]
+        N = points.shape[-2]
         C = min(int(candidates), N)
         idx = torch.topk(self.bound_gap(link_poses, points), C, dim=1, largest=False, sorted=False).indices
-        return self.shape_sdf(link_poses, points[idx]).amin(1)  # (B, C)
+        near = points[idx] if points.dim() == 2 else torch.gather(points, 1, idx[..., None].expand(-1, -1, 3))
+        return self.shape_sdf(link_poses, near).amin(1)  # (B, C)
 
     def reduce(self, shape_sdf: torch.Tensor, groups: list[torch.Tensor]) -> torch.Tensor:
         """Minimum over each group of shapes: (B, G, N) -> (B, N, len(groups)); +inf for an empty group."""

@@ -112,17 +112,8 @@ class SDFGrid:
 
     def value_and_gradient(self, p: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """Value (M,) and gradient (M, 3) at points p (M, 3), without autograd."""
-        pc = torch.maximum(torch.minimum(p, self._upper), self.origin)
-        value, g = trilinear_value_and_gradient((pc - self.origin) / self.spacing, self._flat, self._dims,
-                                                self._strides, self._corner_offsets)
-        g = torch.where(p == pc, g / self.spacing, torch.zeros_like(g))  # a clamped axis: constant there
-        d = p - pc
-        sq = (d * d).sum(-1)
-        dist = torch.sqrt(sq.clamp_min(1e-30))
-        out = sq > 0
-        value = value + torch.where(out, dist, torch.zeros_like(dist))
-        g = g + torch.where(out[:, None], d / dist[:, None], torch.zeros_like(g))
-        return value, g
+        return box_value_and_gradient(p, self.origin, self._upper, self.spacing, self._flat, self._dims,
+                                      self._strides, self._corner_offsets)
 
     def gradient(self, points: torch.Tensor) -> torch.Tensor:
         """d SDF / d points (..., 3), by autograd."""
@@ -132,8 +123,33 @@ class SDFGrid:
         return g
 
 
+def box_value_and_gradient(p: torch.Tensor, origin, upper, spacing, flat: torch.Tensor, dims: torch.Tensor,
+                           strides: tuple[int, int, int], offsets: torch.Tensor,
+                           base: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
+    """The grid's value (...,) and gradient (..., 3) at p (..., 3), continued beyond the box.
+
+    origin, upper: the box corners, (3,) or broadcastable against p (one box per pose);
+    spacing: a float or (..., 1) alike; base: flat offset of each point's grid in ``flat``
+    (broadcastable against p[..., 0]), for several grids stacked in one array. Beyond the box
+    the value at the nearest box point plus the distance to the box.
+    """
+    pc = torch.maximum(torch.minimum(p, upper), origin)
+    flat_base = None if base is None else base.expand(p.shape[:-1]).reshape(-1)
+    value, g = trilinear_value_and_gradient(((pc - origin) / spacing).reshape(-1, 3), flat, dims, strides, offsets,
+                                            flat_base)
+    value, g = value.view(p.shape[:-1]), g.view(p.shape)
+    g = torch.where(p == pc, g / spacing, torch.zeros_like(g))  # a clamped axis: constant there
+    d = p - pc
+    sq = (d * d).sum(-1)
+    dist = torch.sqrt(sq.clamp_min(1e-30))
+    out = sq > 0
+    value = value + torch.where(out, dist, torch.zeros_like(dist))
+    g = g + torch.where(out[..., None], d / dist[..., None], torch.zeros_like(g))
+    return value, g
+
+
 def trilinear_value_and_gradient(u: torch.Tensor, flat: torch.Tensor, dims: torch.Tensor, strides: tuple[int, int, int],
-                                 offsets: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+                                 offsets: torch.Tensor, base: torch.Tensor | None = None) -> tuple[torch.Tensor, torch.Tensor]:
     """Trilinear interpolation of a grid and its exact gradient in grid units.
 
     u: (M, 3) grid coordinates within [0, R - 1] per axis; flat: the grid's values (R^3,)
@@ -141,13 +157,17 @@ def trilinear_value_and_gradient(u: torch.Tensor, flat: torch.Tensor, dims: torc
     Returns value (M,) and d value / d u (M, 3); the gradient is the derivative of the
     interpolant itself (the same as ``grid_sample``'s backward), piecewise per cell.
     One ``index_select`` of (8, M) corners with int32 indices: 2-D advanced indexing and
-    int64 broadcasting were each slower than the whole interpolation.
+    int64 broadcasting were each slower than the whole interpolation. ``base`` (M,) int: where
+    each point's grid starts in ``flat`` (grids of one shape stacked), None for one grid.
     """
     i0 = torch.minimum(u.floor(), (dims - 2).to(u.dtype)).clamp_min(0)
     w = u - i0  # (M, 3) in [0, 1]
     exact = torch.float64 if flat.numel() >= 2 ** 24 else u.dtype  # integers stay exact in the product
-    base = (i0.to(exact) @ torch.tensor(strides, dtype=exact, device=u.device)).int()  # (M,)
-    v = flat.index_select(0, (offsets[:, None] + base).reshape(-1)).view(8, -1)  # (8, M) at 4 dx + 2 dy + dz
+    cell = (i0.to(exact) @ torch.tensor(strides, dtype=exact, device=u.device)).int()  # (M,)
+    if base is not None:  # int64 only where the stacked grids pass int32's range
+        cell = (cell.long() + base) if flat.numel() >= 2 ** 31 else cell + base.int()
+        offsets = offsets.to(cell.dtype)
+    v = flat.index_select(0, (offsets[:, None] + cell).reshape(-1)).view(8, -1)  # (8, M) at 4 dx + 2 dy + dz
     wx, wy, wz = w.unbind(-1)
     dx = v[4:] - v[:4]  # (4, M) differences along x, rows (dy, dz) = 00, 01, 10, 11
     vx = v[:4] + wx * dx  # interpolated along x
@@ -162,7 +182,8 @@ def trilinear_value_and_gradient(u: torch.Tensor, flat: torch.Tensor, dims: torc
 
 
 class _GridLookup(torch.autograd.Function):
-    """SDF grid lookup whose backward reuses the gradient computed in the forward pass."""
+    """SDF grid lookup whose backward reuses the gradient computed in the forward pass; ``grid``
+    is any object with ``value_and_gradient(p (..., 3)) -> (...), (..., 3)``."""
 
     @staticmethod
     def forward(ctx, p, grid):
@@ -173,4 +194,4 @@ class _GridLookup(torch.autograd.Function):
     @staticmethod
     def backward(ctx, g):
         (grad,) = ctx.saved_tensors
-        return g[:, None] * grad, None
+        return g[..., None] * grad, None

@@ -9,6 +9,8 @@ from pathlib import Path
 from ..closed_config import closed_dataclass
 from ..errors import InputError
 
+MAX_BATCH_POSES = 65536  # the schema's bound too (workflow/schemas/config.schema.yaml)
+
 PHYSICS_LOSS_SETS = {
     "none": (),
     "spf": ("spf",),
@@ -33,10 +35,13 @@ class OptimizeConfig:
     ``n_init`` initial wrist poses per contact map (spread on a sphere around the
     object), ``iterations`` Adam steps on the full energy, then
     ``penetration_iterations`` steps that only remove penetration; the ``top_k``
-    lowest-energy grasps of each contact map are kept.
+    lowest-energy grasps of each contact map are kept. ``batch_poses``: the most grasps
+    optimised together; the contact maps of several objects share a batch (whole maps, at
+    least one per batch), so a shard's objects take one descent instead of one each.
     """
 
     n_init: int = 64
+    batch_poses: int = 512
     iterations: int = 200
     penetration_iterations: int = 30
     penetration_probe_points: int = 512
@@ -76,6 +81,8 @@ class OptimizeConfig:
         if self.selection_penetration_step is not None and not self.selection_penetration_step > 0:
             raise InputError(None, "optimize.selection_penetration_step", "a depth > 0 in m, or null",
                              self.selection_penetration_step)
+        if not (isinstance(self.batch_poses, int) and 1 <= self.batch_poses <= MAX_BATCH_POSES):
+            raise InputError(None, "optimize.batch_poses", f"an integer in [1, {MAX_BATCH_POSES}]", self.batch_poses)
         if self.top_k > self.n_init:
             raise InputError(None, "optimize.top_k", f"at most n_init ({self.n_init})", self.top_k)
 

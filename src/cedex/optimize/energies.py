@@ -22,13 +22,14 @@ class ContactTargets:
     c^r_k p^r_kb of the grasp's contact map (0 for pairs of other maps). ``groups`` holds,
     per contact map, its grasps and its own pairs, gathered once: points (Uk, 3), parts
     (Uk,), weights (Bk, Uk) and their padded shape table; the loss evaluates a grasp on its
-    map's pairs only, K times fewer than the union.
+    map's pairs only, K times fewer than the union. Targets merged over several objects
+    (:func:`merge_contact_targets`) keep only ``groups`` and ``order`` (the union fields None).
     """
 
-    points: torch.Tensor
-    part: torch.Tensor
-    point_index: torch.Tensor
-    weights: torch.Tensor
+    points: torch.Tensor | None
+    part: torch.Tensor | None
+    point_index: torch.Tensor | None
+    weights: torch.Tensor | None
     groups: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, object]]  # grasps, points, parts, weights, table
     order: torch.Tensor  # (B,) position of each grasp in the concatenation of the groups' grasps
 
@@ -77,6 +78,16 @@ def build_contact_targets(
         groups=groups,
         order=order.to(ta.device),
     )
+
+
+def merge_contact_targets(parts: list[tuple[int, ContactTargets]]) -> ContactTargets:
+    """The targets of a batch over several objects: (offset, targets) per object, its grasps
+    at rows offset.. of the batch, in order. One object's targets are returned as they are."""
+    if len(parts) == 1 and parts[0][0] == 0:
+        return parts[0][1]
+    groups = [(g + off, pts, part, w, table) for off, t in parts for g, pts, part, w, table in t.groups]
+    order = torch.cat([t.order + off for off, t in parts])
+    return ContactTargets(points=None, part=None, point_index=None, weights=None, groups=groups, order=order)
 
 
 def contact_loss(model: HandModel, pose: HandPose, targets: ContactTargets) -> torch.Tensor:

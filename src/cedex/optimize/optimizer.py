@@ -27,6 +27,7 @@ from .energies import (
     build_contact_targets,
     contact_loss,
     erf,
+    merge_contact_targets,
     joint_limit,
     object_sdf_at,
     part_point_table,
@@ -124,8 +125,12 @@ class Descent:
 
 
 def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0: torch.Tensor,
-            cfg: OptimizeConfig, object_points: torch.Tensor, groups: int = 1, desc: str | None = None) -> Descent:
+            cfg: OptimizeConfig, object_points, groups: int = 1, desc: str | None = None,
+            object_of_pose: torch.Tensor | None = None) -> Descent:
     """Adam on ``energy`` from B initial grasps, then the penetration-only phase.
+
+    ``object_points``: the object's points (N, 3), or a list of O objects' points with
+    ``object_of_pose`` (B,) the object of each grasp (a batch over several objects).
 
     ``energy`` provides ``points`` (the hand surface points it evaluates the object SDF at),
     ``terms(pos, rot6, q) -> (dict of (B,), object SDF at those points (B, P))``,
@@ -175,7 +180,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     # penetration phase: hand points in the object, object points in the hand (a
     # farthest-point subset: edges and corners that poke between hand points), self-collision.
     # One pose per step: the full energy of that pose is only recorded (no graph).
-    probe = _object_probe(model, object_points, cfg.penetration_probe_points)
+    probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
     subset = energy.points.index
     scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
     opt = _adam(params, cfg, scale=scale)
@@ -214,6 +219,35 @@ def _object_probe(model: HandModel, object_points: torch.Tensor, n: int) -> torc
     return model.tensor_args.tensor(pts[idx])
 
 
+FAR = 100.0  # m: where padded probe points lie, outside every hand (their penetration is 0)
+
+
+def penetration_probe(model: HandModel, object_points, n: int, object_of_pose: torch.Tensor | None = None) -> torch.Tensor:
+    """The penetration phase's object points: (n, 3) for one object, else (B, n', 3), each
+    grasp its object's probe. Objects with fewer than n points are padded with points FAR
+    away, which no hand reaches, so each grasp's penetration sum is its object's own."""
+    if isinstance(object_points, torch.Tensor):
+        return _object_probe(model, object_points, n)
+    probes = [_object_probe(model, p, n) for p in object_points]
+    if len(probes) == 1:
+        return probes[0]
+    size = max(len(p) for p in probes)
+    pad = [torch.cat([p, p.new_full((size - len(p), 3), FAR)]) for p in probes]
+    return torch.stack(pad).index_select(0, object_of_pose.to(pad[0].device))  # (B, n', 3)
+
+
+@dataclass
+class ObjectTask:
+    """One object of a batch: points (N, 3) in the object frame (centred at the origin), its
+    SDF (an :class:`~cedex.objects.sdf.SDFGrid`, or any SDF with ``query`` when it is optimised
+    alone), K aligned contact maps and the keys that make its draw of initial poses its own."""
+
+    points: torch.Tensor
+    sdf: object
+    maps: list[AlignedMaps]
+    seed_keys: tuple = ()
+
+
 def optimize_grasps(
     model: HandModel,
     object_points: torch.Tensor,
@@ -230,22 +264,110 @@ def optimize_grasps(
     contact maps. ``seed_keys`` (e.g. hand and object names) make the draw of
     initial poses specific to the job.
     """
+    return optimize_objects(model, [ObjectTask(object_points, object_sdf, maps, seed_keys)], config, progress)[0]
+
+
+@dataclass(frozen=True)
+class _Unit:
+    """One contact map of one object: M grasps, the batches' building block."""
+
+    task: int
+    map: int
+
+
+def plan_batches(tasks: list[ObjectTask], n_init: int, batch_poses: int) -> list[list[_Unit]]:
+    """The contact maps of all objects, in order, cut into batches of at most ``batch_poses``
+    grasps (at least one map each). A batch mixes objects only when their SDFs are grids of
+    one shape (one :class:`~cedex.objects.sdf_stack.SDFStack`)."""
+    from ..objects.sdf import SDFGrid
+
+    batches, size, key = [], 0, None
+    for i, t in enumerate(tasks):
+        k = t.sdf.shape if isinstance(t.sdf, SDFGrid) else ("own", i)
+        for m in range(len(t.maps)):
+            if not batches or k != key or size + n_init > batch_poses:
+                batches.append([])
+                size, key = 0, k
+            batches[-1].append(_Unit(i, m))
+            size += n_init
+    return batches
+
+
+def optimize_objects(model: HandModel, tasks: list[ObjectTask], config: OptimizeConfig,
+                     progress: bool = False) -> list[GraspResult]:
+    """Optimise K x M grasps of ``model`` on each object, the maps of several objects in one
+    batch (``config.batch_poses``): one result per object, as if it were optimised alone
+    (within float rounding; the grasps do not interact), selection per object."""
     cfg = config
-    K, M = len(maps), cfg.n_init
-    gen = torch_generator(cfg.seed, "optimize", *seed_keys)
-    pos0, rot0, q0 = initial_poses(model, object_points, M, gen)
+    M = cfg.n_init
+    inits = [initial_poses(model, t.points, M, torch_generator(cfg.seed, "optimize", *t.seed_keys)) for t in tasks]
+    parts: list[list[Descent]] = [[] for _ in tasks]
+    batches = plan_batches(tasks, M, cfg.batch_poses)
+    for b, units in enumerate(batches):
+        desc = None
+        if progress:
+            names = sorted({"/".join(map(str, tasks[u.task].seed_keys)) for u in units})
+            desc = f"optimize {', '.join(names)}" + (f" [{b + 1}/{len(batches)}]" if len(batches) > 1 else "")
+        run = _descend_units(model, tasks, inits, units, cfg, desc)
+        for j, u in enumerate(units):
+            parts[u.task].append(_rows(run, j, M))
+    return [_select(model, t, init, _cat(p), cfg) for t, init, p in zip(tasks, inits, parts)]
+
+
+def _descend_units(model: HandModel, tasks: list[ObjectTask], inits, units: list[_Unit], cfg: OptimizeConfig,
+                   desc: str | None) -> Descent:
+    """One descent over the maps ``units`` (grasps unit-major, M per unit, one energy group each)."""
+    from ..objects.sdf_stack import pose_sdf
+
+    M = cfg.n_init
+    order = sorted({u.task for u in units})
+    slot = {t: i for i, t in enumerate(order)}  # the batch's own object index
+    init_of = torch.arange(M)
+    pos0 = torch.cat([inits[u.task][0][init_of] for u in units])
+    rot0 = torch.cat([inits[u.task][1][init_of] for u in units])
+    q0 = torch.cat([inits[u.task][2][init_of] for u in units])
+    object_of = torch.tensor([slot[u.task] for u in units]).repeat_interleave(M)  # (B,)
+    targets, offset = [], 0
+    for t in order:
+        maps = [tasks[t].maps[u.map] for u in units if u.task == t]
+        map_of = torch.arange(len(maps)).repeat_interleave(M)
+        targets.append((offset, build_contact_targets(model, tasks[t].points.detach().cpu(), [_cpu(m) for m in maps],
+                                                      map_of, cfg.contact_threshold)))
+        offset += len(map_of)
+    sdf = pose_sdf([tasks[t].sdf for t in order], object_of)
+    energy = ContactEnergy(model, sdf, merge_contact_targets(targets), cfg)
+    points = tasks[order[0]].points if len(order) == 1 else [tasks[t].points for t in order]
+    return descend(model, energy, pos0, rot0, q0, cfg, points, groups=len(units), desc=desc,
+                   object_of_pose=object_of.to(model.tensor_args.device))
+
+
+def _rows(run: Descent, unit: int, M: int) -> Descent:
+    """The grasps and energy curve of one unit (its M rows, its history column) of a descent."""
+    r = slice(unit * M, (unit + 1) * M)
+    c = slice(unit, unit + 1)
+    return Descent(run.pos[r], run.rot[r], run.q[r], {k: v[r] for k, v in run.terms.items()}, run.energy[r],
+                   run.history[:, c], run.history_min[:, c])
+
+
+def _cat(parts: list[Descent]) -> Descent:
+    """Descents of consecutive maps of one object joined: grasps map-major, one column per map."""
+    return Descent(torch.cat([p.pos for p in parts]), torch.cat([p.rot for p in parts]),
+                   torch.cat([p.q for p in parts]), {k: torch.cat([p.terms[k] for p in parts]) for k in parts[0].terms},
+                   torch.cat([p.energy for p in parts]), torch.cat([p.history for p in parts], 1),
+                   torch.cat([p.history_min for p in parts], 1))
+
+
+def _select(model: HandModel, task: ObjectTask, init, run: Descent, cfg: OptimizeConfig) -> GraspResult:
+    """The ``top_k`` grasps of each of the object's K maps (by energy, or quality first)."""
+    pos0, rot0, q0 = init
+    K, M = len(task.maps), cfg.n_init
     map_of = torch.arange(K).repeat_interleave(M)  # (B,)
     init_of = torch.arange(M).repeat(K)
-    targets = build_contact_targets(model, object_points.detach().cpu(), [_cpu(m) for m in maps], map_of, cfg.contact_threshold)
-    energy = ContactEnergy(model, object_sdf, targets, cfg)
-    run = descend(model, energy, pos0[init_of], rot0[init_of], q0[init_of], cfg, object_points, groups=K,
-                  desc=f"optimize {'/'.join(map(str, seed_keys))}" if progress else None)
-
     ek = run.energy.reshape(K, M)
     key, extra = run.energy, {}
     if cfg.selection == "quality":
         pose = model.forward(run.pos, run.rot, run.q)
-        quality = grasp_quality(model, object_sdf, pose, cfg.selection_contact_distance, cfg.selection_friction)
+        quality = grasp_quality(model, task.sdf, pose, cfg.selection_contact_distance, cfg.selection_friction)
         key = selection_key(run.energy, quality, cfg.selection_max_penetration, cfg.selection_penetration_step)
         extra = {"quality": quality}
     top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)

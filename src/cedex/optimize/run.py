@@ -15,7 +15,7 @@ from ..io.contacts import read_contacts
 from ..io.grasps import write_grasps
 from ..tensor_args import TensorArgs
 from .config import OptimizeConfig
-from .optimizer import GraspResult, optimize_grasps
+from .optimizer import GraspResult, ObjectTask, optimize_objects
 
 log = logging.getLogger(__name__)
 
@@ -35,26 +35,41 @@ def aligned_maps(model: HandModel, points: torch.Tensor, contact: np.ndarray, pa
 
 def run_optimize(hand: str, object_path: str | Path, contacts_path: str | Path, out: str | Path,
                  config: OptimizeConfig, progress: bool = True) -> GraspResult:
+    """One object: ``results/grasps/{hand}/{object}.h5``."""
+    return run_optimize_many(hand, [object_path], [contacts_path], [out], config, progress)[0]
+
+
+def run_optimize_many(hand: str, object_paths: list, contacts_paths: list, outs: list,
+                      config: OptimizeConfig, progress: bool = True) -> list[GraspResult]:
+    """Several objects (a shard) in one process: the hand model loads once and the objects'
+    contact maps are optimised together in batches of ``config.batch_poses`` grasps; one
+    grasps file per object, the i-th object's to ``outs[i]``."""
     from ..objects.record import ObjectRecord
 
+    if not len(object_paths) == len(contacts_paths) == len(outs):
+        raise ValueError("run_optimize_many: one contacts file and one output per object")
     ta = TensorArgs.from_config(config.device, config.dtype)
     model = HandModel.load(hand, ta)
-    record = ObjectRecord.load(object_path)
-    maps = read_contacts(contacts_path, n_points=record.points.shape[0], object_id=record.object_id)
-    points = torch.as_tensor(record.points, dtype=torch.float64)
-    aligned = aligned_maps(model, points, maps.contact, maps.part, config.alignment)
+    records, tasks, aligned = [], [], []
+    for object_path, contacts_path in zip(object_paths, contacts_paths):
+        record = ObjectRecord.load(object_path)
+        maps = read_contacts(contacts_path, n_points=record.points.shape[0], object_id=record.object_id)
+        points = torch.as_tensor(record.points, dtype=torch.float64)
+        aligned.append(aligned_maps(model, points, maps.contact, maps.part, config.alignment))
+        records.append(record)
+        tasks.append(ObjectTask(points, record.sdf(ta), aligned[-1], seed_keys=(model.name, record.object_id)))
     t0 = time.perf_counter()
-    result = optimize_grasps(
-        model, points, record.sdf(ta), aligned, config, seed_keys=(model.name, record.object_id), progress=progress
-    )
-    log.info("%s x %s: %d maps x %d inits optimised in %.1f s; kept %d grasps, energy %.4g..%.4g",
-             model.name, record.object_id, len(aligned), config.n_init, time.perf_counter() - t0,
-             len(result.energy), result.energy.min(), result.energy.max())
-    write_grasps(
-        out, result, hand=model.name, object_id=record.object_id, joint_names=model.joint_names,
-        part_names=model.part_names,
-        aligned_contact=np.stack([m.contact.numpy() for m in aligned]),
-        aligned_part=np.stack([m.part.numpy() for m in aligned]),
-        config=config.to_dict(), seed=config.seed,
-    )
-    return result
+    results = optimize_objects(model, tasks, config, progress=progress)
+    log.info("%s: %d objects x %d maps x %d inits optimised in %.1f s", model.name, len(tasks),
+             sum(len(t.maps) for t in tasks), config.n_init, time.perf_counter() - t0)
+    for record, maps, result, out in zip(records, aligned, results, outs):
+        log.info("%s x %s: kept %d grasps, energy %.4g..%.4g", model.name, record.object_id,
+                 len(result.energy), result.energy.min(), result.energy.max())
+        write_grasps(
+            out, result, hand=model.name, object_id=record.object_id, joint_names=model.joint_names,
+            part_names=model.part_names,
+            aligned_contact=np.stack([m.contact.numpy() for m in maps]),
+            aligned_part=np.stack([m.part.numpy() for m in maps]),
+            config=config.to_dict(), seed=config.seed,
+        )
+    return results
