@@ -39,16 +39,24 @@ class AlignedMaps:
     part_names: tuple[str, ...]
 
 
-def nearest_point_to_rays(points: torch.Tensor, origin: torch.Tensor, dirs: torch.Tensor) -> torch.Tensor:
+def nearest_point_to_rays(points: torch.Tensor, origin: torch.Tensor, dirs: torch.Tensor,
+                          chunk: int = 64) -> torch.Tensor:
     """For each ray from ``origin`` along ``dirs`` (M, 3, unit), the index of the object
     point (N, 3) nearest to it (points behind the origin count by their distance to it)."""
     rel = points - origin  # (N, 3)
-    s = dirs @ rel.T  # (M, N) projections on each ray
-    t = s.clamp_min(0.0)
-    # |rel - t d|^2 = |rel|^2 - t (2 s - t |d|^2): (M, N) temporaries only, no (M, N, 3) feet
-    # (3x faster on dense maps, where every point of a part is remapped)
-    d2 = (rel * rel).sum(-1) - t * (2.0 * s - t * (dirs * dirs).sum(-1, keepdim=True))
-    return d2.argmin(dim=1)
+    rel_t = rel.T.contiguous()
+    n2 = (rel * rel).sum(-1)  # (N,)
+    dd = (dirs * dirs).sum(-1, keepdim=True)  # (M, 1)
+    out = torch.empty(dirs.shape[0], dtype=torch.long, device=points.device)
+    # |rel - t d|^2 = |rel|^2 - t (2 s - t |d|^2) with s the projection on the ray, t = max(s, 0):
+    # (m, N) temporaries only, no (M, N, 3) feet, ``chunk`` rays at a time and in place, so the
+    # rows stay in cache (a dense map remaps every point: M = N)
+    for a in range(0, dirs.shape[0], chunk):
+        s = dirs[a:a + chunk] @ rel_t  # (m, N) projections on each ray
+        t = s.clamp_min(0.0)
+        s.mul_(2.0).sub_(t * dd[a:a + chunk]).mul_(t).neg_().add_(n2)
+        out[a:a + chunk] = s.argmin(dim=1)
+    return out
 
 
 def remap_toward(points: torch.Tensor, part_map: torch.Tensor, target: torch.Tensor, centroid: torch.Tensor) -> torch.Tensor:

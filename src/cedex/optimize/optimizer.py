@@ -21,6 +21,7 @@ from ..align import AlignedMaps
 from ..hands.model import HandModel
 from ..rotations import matrix_to_quat_wxyz, matrix_to_rot6d, rot6d_to_matrix
 from ..seeding import torch_generator
+from .adam import Adam
 from .config import OptimizeConfig
 from .energies import (
     ContactTargets,
@@ -100,15 +101,14 @@ class ContactEnergy:
         return e
 
 
-def _adam(params, cfg: OptimizeConfig, scale: float = 1.0):
-    pos, rot6, q = params
-    return torch.optim.Adam(
-        [
-            {"params": [pos], "lr": cfg.lr_position * scale},
-            {"params": [rot6], "lr": cfg.lr_rotation * scale},
-            {"params": [q], "lr": cfg.lr_joints * scale},
-        ]
-    )
+def _adam(params, cfg: OptimizeConfig, scale: float = 1.0) -> Adam:
+    """Adam on (pos, rot6, q) with their own learning rates, times ``scale``."""
+    return Adam(list(params), [cfg.lr_position * scale, cfg.lr_rotation * scale, cfg.lr_joints * scale])
+
+
+def cosine_factor(cfg: OptimizeConfig, i: int) -> float:
+    """The main phase's learning-rate factor at step i: cosine from 1 down to lr_final_fraction."""
+    return cfg.lr_final_fraction + (1 - cfg.lr_final_fraction) * 0.5 * (1 + math.cos(math.pi * min(1.0, i / max(1, cfg.iterations))))
 
 
 @dataclass
@@ -164,16 +164,13 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
 
     # main phase: the full energy, cosine-decayed learning rates
     opt = _adam(params, cfg)
-    sched = torch.optim.lr_scheduler.LambdaLR(
-        opt, lambda i: cfg.lr_final_fraction + (1 - cfg.lr_final_fraction) * 0.5 * (1 + math.cos(math.pi * min(1.0, i / max(1, cfg.iterations))))
-    )
-    for _ in range(cfg.iterations):
+    for i in range(cfg.iterations):
+        opt.set_factor(cosine_factor(cfg, i))
         t, _ = energy.terms(pos, rot6, q)
         e = energy.total(t)
-        opt.zero_grad(set_to_none=True)
+        opt.zero_grad()
         e.sum().backward()
         opt.step()
-        sched.step()
         project()
         record(e)
 
@@ -190,7 +187,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         inside_hand = torch.relu(-model.hand_sdf_candidates(pose, probe, cfg.penetration_probe_candidates)).sum(-1)
         s = srf(model, pose)
         e_pen = penetration_sum(d) + inside_hand + cfg.weights.srf * s
-        opt.zero_grad(set_to_none=True)
+        opt.zero_grad()
         e_pen.sum().backward()
         with torch.no_grad():
             d_sub = d if subset is None else d[:, subset]
