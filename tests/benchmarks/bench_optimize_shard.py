@@ -9,8 +9,14 @@ Times are process CPU seconds (`time.process_time`, all threads), per kept grasp
 model is built before either is timed (both build it once per job). The two runs' energies are
 compared per object. Each hand runs in its own process.
 
+With ``--base DIR`` (a checkout of an earlier commit, e.g. `git archive be1d8cf | tar -x -C DIR`)
+it also times the whole optimize job, as the workflow runs it (`workflow/scripts/shard.py
+optimize` in a fresh interpreter: start-up, imports, model building, alignment, I/O and the
+descent), with that checkout's code and with this one's, back to back: the children's user +
+sys CPU seconds per kept grasp, the number the workflow's benchmark files give.
+
 Usage: python tests/benchmarks/bench_optimize_shard.py [--hands allegro ...] [--iterations 200]
-       [--penetration-iterations 30] [--maps K] [--set n_init=8 --set top_k=4]
+       [--penetration-iterations 30] [--maps K] [--set n_init=8 --set top_k=4] [--base DIR]
        [--out results/bench/optimize_shard.json]
 """
 
@@ -94,6 +100,50 @@ def run_one(hand: str, settings: dict, maps: int, workdir: Path) -> dict:
     }
 
 
+def job_seconds(repo: Path, hand: str, settings: dict, objs: list[Path], contacts: list[Path], out: Path) -> float:
+    """User + sys CPU seconds of one optimize job of ``repo``'s code over the shard."""
+    import os
+    import resource
+    import subprocess
+
+    out.mkdir(parents=True, exist_ok=True)
+    cfg = out / "optimize.yaml"
+    cfg.write_text(yaml.safe_dump({"optimize": settings}))
+    cmd = [sys.executable, str(repo / "workflow" / "scripts" / "shard.py"), "optimize", "--hand", hand,
+           "--config", str(cfg), "--threads", "1", "--object", *map(str, objs), "--contacts", *map(str, contacts),
+           "--out", *[str(out / o.name) for o in objs]]
+    env = {**os.environ, "PYTHONPATH": str(repo / "src"), "OMP_NUM_THREADS": "1"}
+    r0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, cwd=repo, env=env, check=True, capture_output=True)
+    r1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (r1.ru_utime - r0.ru_utime) + (r1.ru_stime - r0.ru_stime)
+
+
+def jobs(base: Path, hands: list[str], settings: dict, maps: int, workdir: Path) -> list[dict]:
+    """The whole job per hand: ``base``'s code, then this checkout's, back to back."""
+    import numpy as np
+
+    from cedex.io.grasps import read_grasps
+
+    objs, contacts = _shard(_default_config(), maps, workdir)
+    rows = []
+    for hand in hands:
+        row = {"hand": hand}
+        for name, repo in (("base", base), ("this", REPO)):
+            row[f"{name}_job_cpu_s"] = round(job_seconds(repo, hand, settings, objs, contacts, workdir / "jobs" / name / hand), 2)
+        kept = sum(read_grasps(workdir / "jobs" / "this" / hand / o.name).count for o in objs)
+        row.update(grasps=kept, base_job_cpu_s_per_grasp=round(row["base_job_cpu_s"] / kept, 3),
+                   this_job_cpu_s_per_grasp=round(row["this_job_cpu_s"] / kept, 3),
+                   max_abs_diff_energy=max(float(np.abs(read_grasps(workdir / "jobs" / "base" / hand / o.name).energy
+                                                        - read_grasps(workdir / "jobs" / "this" / hand / o.name).energy).max())
+                                           for o in objs))
+        print(f"{hand:<10} job: base {row['base_job_cpu_s']:.1f} core-s ({row['base_job_cpu_s_per_grasp']:.3f}/grasp), "
+              f"this {row['this_job_cpu_s']:.1f} core-s ({row['this_job_cpu_s_per_grasp']:.3f}/grasp), {kept} grasps; "
+              f"max |d energy| {row['max_abs_diff_energy']:.2g}", flush=True)
+        rows.append(row)
+    return rows
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--hands", nargs="*", default=None, help="default: the config's hands")
@@ -101,6 +151,8 @@ def main(argv=None) -> int:
     ap.add_argument("--penetration-iterations", type=int, default=30)
     ap.add_argument("--maps", type=int, default=None, help="K maps per object (default: the config's contact.maps)")
     ap.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="an optimize setting")
+    ap.add_argument("--base", type=Path, help="a checkout of earlier code: also time whole jobs, its and this one's")
+    ap.add_argument("--jobs-only", action="store_true", help="with --base: only the whole jobs")
     ap.add_argument("--out", default="results/bench/optimize_shard.json")
     ap.add_argument("--one", help=argparse.SUPPRESS)
     ap.add_argument("--settings", help=argparse.SUPPRESS)
@@ -125,8 +177,13 @@ def main(argv=None) -> int:
                 f"after {r['after_cpu_s']:.1f} core-s ({r['after_cpu_s_per_grasp']:.3f}/grasp), x{r['speedup']}; "
                 f"max |d energy| {r['max_abs_diff']['energy']:.2g}")
 
-    run_per_hand(__file__, a.hands or list(cfg["hands"]),
-                 ["--settings", json.dumps(settings), "--out", a.out] + (["--maps", str(maps)]), describe, a.out)
+    hands = a.hands or list(cfg["hands"])
+    if a.base:
+        rows = jobs(a.base.resolve(), hands, settings, maps, workdir)
+        Path(a.out).with_name(Path(a.out).stem + "_jobs.json").write_text(json.dumps(rows, indent=2))
+        if a.jobs_only:
+            return 0
+    run_per_hand(__file__, hands, ["--settings", json.dumps(settings), "--out", a.out, "--maps", str(maps)], describe, a.out)
     return 0
 
 
