@@ -37,11 +37,13 @@ class OptimizeConfig:
     ``penetration_iterations`` steps that only remove penetration; the ``top_k``
     lowest-energy grasps of each contact map are kept. ``batch_poses``: the most grasps
     optimised together; the contact maps of several objects share a batch (whole maps, at
-    least one per batch), so a shard's objects take one descent instead of one each.
+    least one per batch), so a shard's objects take one descent instead of one each. 64: on
+    one CPU core larger batches were not cheaper per grasp (measured on a loaded machine: the
+    tensors leave the cache); a GPU wants thousands.
     """
 
     n_init: int = 64
-    batch_poses: int = 512
+    batch_poses: int = 64
     iterations: int = 200
     penetration_iterations: int = 30
     penetration_probe_points: int = 512
