@@ -1,6 +1,7 @@
-# Grasp optimisation: one job per hand x shard; the job runs `cedex optimize` for every
-# object of its shard (workflow/scripts/shard.py, one process) and writes one grasps file
-# per object. Settings: config `optimize` -> results/config/optimize.yaml.
+# Grasp optimisation: one job per hand x shard; the job runs one `cedex optimize` over all
+# objects of its shard (workflow/scripts/shard.py, one process), their contact maps optimised
+# together in batches of `optimize.batch_poses` grasps, and writes one grasps file per object.
+# Settings: config `optimize` -> results/config/optimize.yaml.
 # One rule per hand x shard with wildcard-free outputs, so Snakemake's output index finds a
 # file's producer directly (a {hand} wildcard would make it scan every shard rule per file).
 
@@ -24,7 +25,6 @@ for _hand in HANDS:
             params:
                 hand=hand_arg(_hand),
                 script=str(SCRIPTS / "shard.py"),
-                cache=shard_cache(f"optimize_{_hand}_{_shard}"),
             threads: THREADS["optimize"]
             resources:
                 **stage_resources("optimize", mem_mb=3000, runtime=10 + 5 * len(_objs)),
@@ -32,4 +32,4 @@ for _hand in HANDS:
                 "../envs/cedex.yaml"
             shell:
                 "python {params.script} optimize --hand {params.hand} --config {input.settings} --threads {threads} "
-                "--cache {params.cache} --object {input.objects} --contacts {input.contacts} --out {output} > {log} 2>&1"
+                "--object {input.objects} --contacts {input.contacts} --out {output} > {log} 2>&1"

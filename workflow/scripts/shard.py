@@ -9,17 +9,21 @@
     python shard.py human --config CFG --seed S [--workers N] \
         --object O1.h5 O2.h5 --out H1.h5 H2.h5 --report R1.json R2.json
 
-The i-th object goes with the i-th contacts/grasps file and the i-th output. Each object is
-exactly one `cedex contact sample` / `cedex optimize` / `cedex filter` / `cedex human synthesize` call (same arguments,
-same output file, written atomically), made through `cedex.cli.main` so that the
-interpreter, torch and the hand model load once per shard instead of once per object. `--trajectory` lists the
-outputs whose physics test also records the object's trajectory.
+The i-th object goes with the i-th contacts/grasps file and the i-th output. For contacts,
+filter and human each object is exactly one `cedex contact sample` / `cedex filter` /
+`cedex human synthesize` call (same arguments, same output file, written atomically); optimize
+is one `cedex optimize` call over all the shard's objects, whose contact maps are optimised
+together in batches (the config's `batch_poses`), one grasps file per object. The calls go
+through `cedex.cli.main` so that the interpreter, torch and the hand model load once per shard
+instead of once per object. `--trajectory` lists the outputs whose physics test also records
+the object's trajectory.
 
-With ``--cache DIR`` an object that fails does not stop the shard: the others still run, each
-finished file is also kept in DIR (cedex.shard_cache) under a key of its command, input bytes and
-the cedex source, and the job exits 1 naming the failed objects. Snakemake then deletes the job's
-outputs, but the rerun (after the bad input is fixed) restores the finished ones from DIR instead
-of computing them again; DIR's entries of a shard go when the whole shard has finished.
+With ``--cache DIR`` an object that fails does not stop a per-object shard: the others still run,
+each finished file is also kept in DIR (cedex.shard_cache) under a key of its command, input bytes
+and the cedex source, and the job exits 1 naming the failed objects. Snakemake then deletes the
+job's outputs, but the rerun (after the bad input is fixed) restores the finished ones from DIR
+instead of computing them again; DIR's entries of a shard go when the whole shard has finished.
+(Optimize is one computation over the shard: its readers check every input before it starts.)
 """
 
 from __future__ import annotations
@@ -70,6 +74,10 @@ def main(argv=None) -> int:
     from cedex.cli import main as cedex
     from cedex.shard_cache import ShardCache, entry_key
 
+    if args.stage == "optimize":
+        return _call(cedex, ["optimize", "--hand", args.hand, "--object", *args.object, "--contacts", *second,
+                             "--out", *args.out, "--config", args.config, "--threads", str(args.threads),
+                             "--no-progress"], "1/1", f"{len(args.out)} grasps files")
     cache = ShardCache(args.cache) if args.cache else None
     keys, failed = [], []
     n = len(args.out)
@@ -81,18 +89,13 @@ def main(argv=None) -> int:
             cmd = ["human", "synthesize", "--object", obj, "--out", out, "--config", args.config, "--split", "train",
                    "--seed", str(args.seed), "--workers", str(args.workers), "--threads", str(args.threads),
                    "--report", args.report[i], "--no-progress"]
-        elif args.stage == "optimize":
-            cmd = ["optimize", "--hand", args.hand, "--object", obj, "--contacts", src, "--out", out,
-                   "--config", args.config, "--threads", str(args.threads), "--no-progress"]
         else:
             cmd = ["filter", "--hand", args.hand, "--grasps", src, "--object", obj, "--out", out,
                    "--config", args.config, "--workers", str(args.workers), "--no-progress"]
             if out in args.trajectory:
                 cmd.append("--trajectory")
-        t0 = time.perf_counter()
-        print(f"[{i + 1}/{n}] cedex {' '.join(cmd)}", flush=True)
         if cache is None:
-            rc = cedex(cmd)
+            rc = _call(cedex, cmd, f"{i + 1}/{n}", out)
         else:
             outs = [out, args.report[i]] if args.stage == "human" else [out]
             key = entry_key(cmd, [a for a in cmd if a not in outs and Path(a).is_file()])
@@ -100,10 +103,9 @@ def main(argv=None) -> int:
             if cache.restore(key, outs):
                 print(f"[{i + 1}/{n}] {out}: restored from {cache.folder} (finished by a failed run)", flush=True)
                 continue
-            rc = cedex(cmd)
+            rc = _call(cedex, cmd, f"{i + 1}/{n}", out)
             if rc == 0:
                 cache.keep(key, outs)
-        print(f"[{i + 1}/{n}] {out}: exit {rc}, {time.perf_counter() - t0:.1f} s", flush=True)
         if rc:
             if cache is None:
                 return rc
@@ -115,6 +117,15 @@ def main(argv=None) -> int:
     if cache is not None:
         cache.forget(keys)
     return 0
+
+
+def _call(cedex, cmd: list[str], step: str, what: str) -> int:
+    """One `cedex` command, logged with its exit status and wall time."""
+    t0 = time.perf_counter()
+    print(f"[{step}] cedex {' '.join(cmd)}", flush=True)
+    rc = cedex(cmd)
+    print(f"[{step}] {what}: exit {rc}, {time.perf_counter() - t0:.1f} s", flush=True)
+    return rc
 
 
 if __name__ == "__main__":
