@@ -50,6 +50,8 @@ def test_every_stage_command_uses_it(module, item, attr, value):
 
     cli = importlib.import_module(module)
     cfg = cli._config(_args(set=[item]))
+    if isinstance(cfg, tuple):  # the sim command's (SimConfig, RobustnessConfig)
+        cfg = cfg[0]
     for a in attr:
         cfg = getattr(cfg, a)
     assert cfg == value

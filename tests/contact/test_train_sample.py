@@ -19,7 +19,7 @@ from cedex.contact.evaluate import mean_pairwise_l1, part_coherence
 from cedex.contact.sample import sample_to_file
 from cedex.errors import InputError
 from cedex.io.contacts import read_contacts
-from cedex.io.human_contacts import file_sha256
+from cedex.digest import file_sha256
 
 from .conftest import N_POINTS, PRIMITIVES, TRAIN_STEPS
 
