@@ -130,7 +130,9 @@ def align_contacts(
 
 
 def hand_agnostic_maps(contact: torch.Tensor, part_names: Sequence[str]) -> AlignedMaps:
-    """GenDexGrasp's ablation without alignment: every robot part is attracted to every contact."""
+    """The maps of the ablation without alignment: ``contact`` is the human map (N,), the target of
+    GenDexGrasp's hand-agnostic loss (``optimize/agnostic.py``), which assigns no part to any
+    point; the uniform part map (N, Bp) only fills the grasps file's ``aligned/part``."""
     n = len(part_names)
     part = torch.full((contact.shape[0], n), 1.0 / max(1, n), dtype=contact.dtype, device=contact.device)
     per = contact[None].expand(n, -1).clone()

@@ -33,6 +33,12 @@ class ContactTargets:
     groups: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, object]]  # grasps, points, parts, weights, table
     order: torch.Tensor  # (B,) position of each grasp in the concatenation of the groups' grasps
 
+    needs_hand = False  # the loss reads the part SDFs at the pairs' points, not the hand surface points
+
+    def loss(self, model: HandModel, pose: HandPose, hand: torch.Tensor | None = None) -> torch.Tensor:
+        """(B,) the aligned contact loss L_c (``hand`` unused)."""
+        return contact_loss(model, pose, self)
+
 
 def build_contact_targets(
     model: HandModel,
@@ -151,8 +157,15 @@ def erf(d: torch.Tensor, table: tuple[torch.Tensor, torch.Tensor]) -> torch.Tens
 
 
 def penetration_sum(d: torch.Tensor) -> torch.Tensor:
-    """Total penetration depth of all hand points (metres); the penetration phase's energy."""
+    """Total penetration depth of all hand points (metres): the penetration phase's ERF term."""
     return torch.relu(-d).sum(-1)
+
+
+def shallow_penetration_sum(d: torch.Tensor, threshold: float) -> torch.Tensor:
+    """Total penetration depth of the hand points less than ``threshold`` inside (metres): the
+    penetration phase's SPF term, the inside half of SPF's band (deeper points SPF does not see)."""
+    pen = torch.relu(-d)
+    return torch.where(pen < threshold, pen, torch.zeros_like(pen)).sum(-1)
 
 
 def srf(model: HandModel, pose: HandPose) -> torch.Tensor:

@@ -3,9 +3,11 @@
 Parameters per grasp: wrist position (3), wrist rotation as rot6d (6), joints q (D).
 The batch is K contact maps x M initial poses; the hot loop has no host sync and no
 Python loop over grasps. After ``iterations`` steps on the full energy, a short
-phase only removes penetration; ``top_k`` grasps per map are kept: the lowest-energy
-ones, or (``selection: quality``) those that pass the pre-simulation tests of
-:mod:`.quality` first.
+phase only removes penetration, with the terms of the active physics losses only
+(:data:`PENETRATION_TERMS`; none active: no such phase); ``top_k`` grasps per map are kept:
+the lowest-energy ones, or (``selection: quality``) those that pass the pre-simulation tests
+of :mod:`.quality` first. The contact loss is the aligned one (:mod:`.energies`) or, with
+``alignment: agnostic``, GenDexGrasp's (:mod:`.agnostic`).
 """
 
 from __future__ import annotations
@@ -22,17 +24,18 @@ from ..hands.model import HandModel
 from ..rotations import matrix_to_quat_wxyz, matrix_to_rot6d, rot6d_to_matrix
 from ..seeding import torch_generator
 from .adam import Adam
+from .agnostic import AgnosticTargets, build_agnostic_targets, sdf_normals
 from .config import OptimizeConfig
 from .energies import (
     ContactTargets,
     build_contact_targets,
-    contact_loss,
     erf,
     merge_contact_targets,
     joint_limit,
     object_sdf_at,
     part_point_table,
     penetration_sum,
+    shallow_penetration_sum,
     spf,
     srf,
 )
@@ -42,6 +45,14 @@ from .quality import grasp_quality, selection_key
 log = logging.getLogger(__name__)
 
 TERMS = ("contact", "spf", "erf", "srf", "joint_limit")
+
+# The penetration phase's terms, by the physics loss they belong to (docs/design.md,
+# "Optimisation"): each active loss brings its own, none active means no penetration phase.
+PENETRATION_TERMS = {
+    "spf": "hand points less than spf_threshold inside the object (SPF's band, its inside half)",
+    "erf": "hand points inside the object at any depth, and the object's probe points inside the hand",
+    "srf": "w_srf x SRF, the keypoint spheres of different links overlapping",
+}
 
 
 @dataclass
@@ -58,16 +69,19 @@ class GraspResult:
     init_wrist_pos: np.ndarray  # (M, 3)
     init_wrist_quat_wxyz: np.ndarray  # (M, 4)
     init_q: np.ndarray  # (M, D)
-    energy_history: np.ndarray  # (iterations + penetration_iterations, K) mean energy per map
+    energy_history: np.ndarray  # (I, K) mean energy per map, I = iterations (+ penetration_iterations where that phase runs)
     energy_history_min: np.ndarray  # same, lowest per map
     all_energy: np.ndarray  # (K, M) final energy of every grasp
     extra: dict = field(default_factory=dict)
 
 
 class ContactEnergy:
-    """The contact energy of docs/design.md: weighted contact loss plus physics-aware losses."""
+    """The contact energy of docs/design.md: weighted contact loss plus physics-aware losses.
 
-    def __init__(self, model: HandModel, sdf, targets: ContactTargets, config: OptimizeConfig):
+    ``targets``: the aligned setting's (point, part) pairs (:class:`ContactTargets`) or the
+    agnostic setting's per-point targets (:class:`~.agnostic.AgnosticTargets`)."""
+
+    def __init__(self, model: HandModel, sdf, targets: ContactTargets | AgnosticTargets, config: OptimizeConfig):
         self.model, self.sdf, self.targets, self.cfg = model, sdf, targets, config
         self.points = model.surface_subset(config.hand_points)
         self.part_table = part_point_table(model, self.points)
@@ -75,14 +89,19 @@ class ContactEnergy:
 
     def terms(self, pos, rot6, q) -> tuple[dict[str, torch.Tensor], torch.Tensor]:
         pose = self.model.forward(pos, rot6d_to_matrix(rot6), q)
-        d = object_sdf_at(self.sdf, self.model.surface_positions(pose, self.points))  # (B, P) at the hand surface
-        return self.terms_at(pose, d, q), d
+        hand = self.model.surface_positions(pose, self.points)  # (B, P, 3)
+        d = object_sdf_at(self.sdf, hand)  # (B, P) at the hand surface
+        return self.terms_at(pose, d, q, hand=hand), d
 
-    def terms_at(self, pose, d: torch.Tensor, q: torch.Tensor, srf_value: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
-        """The terms at a computed pose, ``d`` the object SDF at ``self.points`` (B, P)."""
+    def terms_at(self, pose, d: torch.Tensor, q: torch.Tensor, srf_value: torch.Tensor | None = None,
+                 hand: torch.Tensor | None = None) -> dict[str, torch.Tensor]:
+        """The terms at a computed pose, ``d`` the object SDF at ``self.points`` (B, P), ``hand`` their
+        positions (B, P, 3) where known (computed here when the contact loss needs them)."""
         m = self.model
+        if hand is None and self.targets.needs_hand:
+            hand = m.surface_positions(pose, self.points)
         return {
-            "contact": contact_loss(m, pose, self.targets),
+            "contact": self.targets.loss(m, pose, hand),
             "spf": spf(d, self.cfg.spf_threshold, self.cfg.spf_eta),
             "erf": erf(d, self.part_table),
             "srf": srf(m, pose) if srf_value is None else srf_value,
@@ -124,10 +143,29 @@ class Descent:
     history_min: torch.Tensor  # (I, K)
 
 
+def penetration_energy(model: HandModel, pose, d: torch.Tensor, probe: torch.Tensor | None, cfg: OptimizeConfig
+                       ) -> tuple[torch.Tensor, torch.Tensor | None]:
+    """The penetration phase's energy (B,) of the active physics losses' terms (:data:`PENETRATION_TERMS`),
+    and SRF (B,) where it is one of them (else None). ``d``: the object SDF at every hand point (B, P);
+    ``probe``: the object's probe points, needed where ERF is active."""
+    active = set(cfg.active_physics)
+    e = d.new_zeros(d.shape[0])
+    if "erf" in active:  # every depth: SPF's band is part of it, counted once
+        e = e + penetration_sum(d) + torch.relu(-model.hand_sdf_candidates(pose, probe, cfg.penetration_probe_candidates)).sum(-1)
+    elif "spf" in active:
+        e = e + shallow_penetration_sum(d, cfg.spf_threshold)
+    s = None
+    if "srf" in active:
+        s = srf(model, pose)
+        e = e + cfg.weights.srf * s
+    return e, s
+
+
 def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0: torch.Tensor,
             cfg: OptimizeConfig, object_points, groups: int = 1, desc: str | None = None,
             object_of_pose: torch.Tensor | None = None) -> Descent:
-    """Adam on ``energy`` from B initial grasps, then the penetration-only phase.
+    """Adam on ``energy`` from B initial grasps, then the penetration-only phase (of the active
+    physics losses' terms; skipped when none is active).
 
     ``object_points``: the object's points (N, 3), or a list of O objects' points with
     ``object_of_pose`` (B,) the object of each grasp (a batch over several objects).
@@ -145,11 +183,12 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     params = (pos, rot6, q)
     lo, hi = model.lower, model.upper
     history, history_min = [], []
+    pen_iterations = cfg.penetration_iterations if cfg.active_physics else 0
     bar = None
     if desc is not None:
         from tqdm import tqdm
 
-        bar = tqdm(total=cfg.iterations + cfg.penetration_iterations, desc=desc, unit="it", leave=False)
+        bar = tqdm(total=cfg.iterations + pen_iterations, desc=desc, unit="it", leave=False)
 
     def record(e: torch.Tensor):
         ek = e.detach().reshape(groups, -1)
@@ -174,19 +213,19 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         project()
         record(e)
 
-    # penetration phase: hand points in the object, object points in the hand (a
-    # farthest-point subset: edges and corners that poke between hand points), self-collision.
+    # penetration phase, the active losses' terms: hand points in the object, object points in the
+    # hand (a farthest-point subset: edges and corners that poke between hand points), self-collision.
     # One pose per step: the full energy of that pose is only recorded (no graph).
-    probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
+    probe = None
+    if pen_iterations and "erf" in cfg.active_physics:
+        probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
     subset = energy.points.index
     scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
     opt = _adam(params, cfg, scale=scale)
-    for _ in range(cfg.penetration_iterations):
+    for _ in range(pen_iterations):
         pose = model.forward(pos, rot6d_to_matrix(rot6), q)
         d = object_sdf_at(energy.sdf, model.surface_positions(pose))  # every hand point, not the subset
-        inside_hand = torch.relu(-model.hand_sdf_candidates(pose, probe, cfg.penetration_probe_candidates)).sum(-1)
-        s = srf(model, pose)
-        e_pen = penetration_sum(d) + inside_hand + cfg.weights.srf * s
+        e_pen, s = penetration_energy(model, pose, d, probe, cfg)
         opt.zero_grad()
         e_pen.sum().backward()
         with torch.no_grad():
@@ -243,6 +282,7 @@ class ObjectTask:
     sdf: object
     maps: list[AlignedMaps]
     seed_keys: tuple = ()
+    normals: torch.Tensor | None = None  # (N, 3) outward; the agnostic loss's (None: from the SDF's gradient)
 
 
 def optimize_grasps(
@@ -253,15 +293,18 @@ def optimize_grasps(
     config: OptimizeConfig,
     seed_keys: tuple = (),
     progress: bool = False,
+    object_normals: torch.Tensor | None = None,
 ) -> GraspResult:
     """Optimise K x M grasps of ``model`` on one object.
 
     object_points: (N, 3) in the object frame (the object centred at the origin);
     object_sdf: an SDF grid with ``query(points (..., 3)) -> (...)``; maps: K aligned
     contact maps. ``seed_keys`` (e.g. hand and object names) make the draw of
-    initial poses specific to the job.
+    initial poses specific to the job. ``object_normals`` (N, 3): outward, for
+    ``alignment: agnostic`` (None: the SDF's gradient at the points).
     """
-    return optimize_objects(model, [ObjectTask(object_points, object_sdf, maps, seed_keys)], config, progress)[0]
+    task = ObjectTask(object_points, object_sdf, maps, seed_keys, object_normals)
+    return optimize_objects(model, [task], config, progress)[0]
 
 
 @dataclass(frozen=True)
@@ -324,6 +367,23 @@ def _descend_units(model: HandModel, tasks: list[ObjectTask], inits, units: list
     rot0 = torch.cat([inits[u.task][1][init_of] for u in units])
     q0 = torch.cat([inits[u.task][2][init_of] for u in units])
     object_of = torch.tensor([slot[u.task] for u in units]).repeat_interleave(M)  # (B,)
+    sdf = pose_sdf([tasks[t].sdf for t in order], object_of)
+    if cfg.alignment == "agnostic":
+        objects = [(tasks[t].points, _normals(model, tasks[t])) for t in order]
+        targets = build_agnostic_targets(model.tensor_args, objects, [tasks[u.task].maps[u.map].contact for u in units],
+                                         [slot[u.task] for u in units], M)
+    else:
+        targets = _aligned_targets(model, tasks, units, order, cfg)
+    energy = ContactEnergy(model, sdf, targets, cfg)
+    points = tasks[order[0]].points if len(order) == 1 else [tasks[t].points for t in order]
+    return descend(model, energy, pos0, rot0, q0, cfg, points, groups=len(units), desc=desc,
+                   object_of_pose=object_of.to(model.tensor_args.device))
+
+
+def _aligned_targets(model: HandModel, tasks: list[ObjectTask], units: list[_Unit], order: list[int],
+                     cfg: OptimizeConfig) -> ContactTargets:
+    """The aligned contact loss's pairs of a batch: each object's maps, merged in the batch's order."""
+    M = cfg.n_init
     targets, offset = [], 0
     for t in order:
         maps = [tasks[t].maps[u.map] for u in units if u.task == t]
@@ -331,11 +391,14 @@ def _descend_units(model: HandModel, tasks: list[ObjectTask], inits, units: list
         targets.append((offset, build_contact_targets(model, tasks[t].points.detach().cpu(), [_cpu(m) for m in maps],
                                                       map_of, cfg.contact_threshold)))
         offset += len(map_of)
-    sdf = pose_sdf([tasks[t].sdf for t in order], object_of)
-    energy = ContactEnergy(model, sdf, merge_contact_targets(targets), cfg)
-    points = tasks[order[0]].points if len(order) == 1 else [tasks[t].points for t in order]
-    return descend(model, energy, pos0, rot0, q0, cfg, points, groups=len(units), desc=desc,
-                   object_of_pose=object_of.to(model.tensor_args.device))
+    return merge_contact_targets(targets)
+
+
+def _normals(model: HandModel, task: ObjectTask) -> torch.Tensor:
+    """The object's outward normals (N, 3): given, else the SDF's gradient at its points."""
+    if task.normals is not None:
+        return task.normals
+    return sdf_normals(task.sdf, model.tensor_args.tensor(task.points))
 
 
 def _rows(run: Descent, unit: int, M: int) -> Descent:

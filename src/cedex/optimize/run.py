@@ -21,7 +21,8 @@ log = logging.getLogger(__name__)
 
 
 def aligned_maps(model: HandModel, points: torch.Tensor, contact: np.ndarray, part: np.ndarray, alignment: str):
-    """Robot maps for every human map: topological merging, or the hand-agnostic ablation."""
+    """Robot maps for every human map: topological merging, or (``agnostic``) the human map
+    itself as the target of GenDexGrasp's loss (:mod:`.agnostic`)."""
     mapping = spec_mapping(model.spec)
     out = []
     for k in range(contact.shape[0]):
@@ -57,7 +58,8 @@ def run_optimize_many(hand: str, object_paths: list, contacts_paths: list, outs:
         points = torch.as_tensor(record.points, dtype=torch.float64)
         aligned.append(aligned_maps(model, points, maps.contact, maps.part, config.alignment))
         records.append(record)
-        tasks.append(ObjectTask(points, record.sdf(ta), aligned[-1], seed_keys=(model.name, record.object_id)))
+        tasks.append(ObjectTask(points, record.sdf(ta), aligned[-1], seed_keys=(model.name, record.object_id),
+                                normals=torch.as_tensor(record.normals, dtype=torch.float64)))
     t0 = time.perf_counter()
     results = optimize_objects(model, tasks, config, progress=progress)
     log.info("%s: %d objects x %d maps x %d inits optimised in %.1f s", model.name, len(tasks),
