@@ -84,11 +84,12 @@ def test_fingertip_one_centimetre_inside_a_sphere():
     assert float(erf(d, table)) == pytest.approx(float(per_part_max.mean()), rel=1e-12)
 
 
-def _slide_hand() -> HandModel:
+def _slide_hand(palm_z: float = -0.03, spacing: float | None = None) -> HandModel:
+    """A palm box at ``palm_z`` and two 1 cm sphere fingers 4 cm apart; finger b slides toward a."""
     spec = {
         "name": "slide", "wrist_link": "palm",
         "model": {"builtin": {
-            "links": [{"name": "palm", "collision": [{"box": {"size": [0.01, 0.01, 0.01]}, "origin": {"xyz": [0, 0, -0.03]}}]},
+            "links": [{"name": "palm", "collision": [{"box": {"size": [0.01, 0.01, 0.01]}, "origin": {"xyz": [0, 0, palm_z]}}]},
                       {"name": "a", "collision": [{"sphere": {"radius": 0.01}}]},
                       {"name": "b", "collision": [{"sphere": {"radius": 0.01}}]}],
             "joints": [{"name": "fa", "type": "fixed", "parent": "palm", "child": "a", "origin": {"xyz": [-0.02, 0, 0]}},
@@ -97,6 +98,8 @@ def _slide_hand() -> HandModel:
         "palm": {"center": [0, 0, 0], "approach": [0, 0, 1]},
         "parts": [{"name": "palm", "links": ["palm"]}, {"name": "a", "links": ["a"]}, {"name": "b", "links": ["b"]}],
     }
+    if spacing is not None:
+        spec["surface"] = {"spacing": spacing}
     return HandModel(HandSpec.from_dict(spec, TESTS / "slide.yaml"), F64)
 
 

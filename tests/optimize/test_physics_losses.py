@@ -5,42 +5,25 @@ other), and ``none`` has no penetration phase at all."""
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import pytest
 import torch
 
 from cedex.align import align_contacts, spec_mapping
 from cedex.hands.model import HandModel
-from cedex.hands.spec import HandSpec
 from cedex.optimize.config import PHYSICS_LOSS_SETS, EnergyWeights, OptimizeConfig
 from cedex.optimize.energies import build_contact_targets, object_sdf_at
 from cedex.optimize.init import fibonacci_sphere
 from cedex.optimize.optimizer import ContactEnergy, descend, penetration_energy, penetration_probe
 from cedex.rotations import matrix_to_rot6d, rot6d_to_matrix
-from cedex.tensor_args import TensorArgs
 
-F64 = TensorArgs(dtype=torch.float64)
-TESTS = Path(__file__).resolve().parent.parent
+from .test_energies import _slide_hand
+
 R_OBJ = 0.025
 
 
 def two_spheres() -> HandModel:
-    """A small palm box 5 cm below two 1 cm sphere fingers 4 cm apart; finger b slides toward a."""
-    spec = {
-        "name": "two", "wrist_link": "palm",
-        "model": {"builtin": {
-            "links": [{"name": "palm", "collision": [{"box": {"size": [0.01, 0.01, 0.01]}, "origin": {"xyz": [0, 0, -0.05]}}]},
-                      {"name": "a", "collision": [{"sphere": {"radius": 0.01}}]},
-                      {"name": "b", "collision": [{"sphere": {"radius": 0.01}}]}],
-            "joints": [{"name": "fa", "type": "fixed", "parent": "palm", "child": "a", "origin": {"xyz": [-0.02, 0, 0]}},
-                       {"name": "slide", "type": "prismatic", "parent": "palm", "child": "b",
-                        "origin": {"xyz": [0.02, 0, 0]}, "axis": [1, 0, 0], "limit": [-0.04, 0.02]}]}},
-        "palm": {"center": [0, 0, 0], "approach": [0, 0, 1]},
-        "parts": [{"name": "palm", "links": ["palm"]}, {"name": "a", "links": ["a"]}, {"name": "b", "links": ["b"]}],
-        "surface": {"spacing": 0.002},
-    }
-    return HandModel(HandSpec.from_dict(spec, TESTS / "two.yaml"), F64)
+    """Two 1 cm sphere fingers 4 cm apart (b slides toward a), the palm 5 cm below them."""
+    return _slide_hand(palm_z=-0.05, spacing=0.002)
 
 
 class Ball:
