@@ -37,7 +37,7 @@ NORM_GUARD = 1e-30  # m^2: under |h - o|, finite gradient where a hand point sit
 class AgnosticTargets:
     """Each grasp's object points and normals (B, N, 3), the target contact values (B, N) of its
     map and the weight of each point in the mean (B, N): 1 / N_o on the object's N_o points,
-    0 on padding. ``rows_r``, ``rows_s`` (B, N, 5): [-2o, 1, |o|^2] and [n, 0, -o.n], the
+    0 on padding. ``rows_r``, ``rows_s`` (B, N, 5): [-2o, 1, |o|^2] and -2 [n, 0, -o.n], the
     search's per-point rows (:func:`nearest_aligned`)."""
 
     points: torch.Tensor
@@ -78,7 +78,7 @@ def build_agnostic_targets(ta, objects: list[tuple[torch.Tensor, torch.Tensor]],
     points, normals = pts.index_select(0, obj), nrm.index_select(0, obj)
     ones = torch.ones_like(points[..., :1])
     rows_r = torch.cat([-2.0 * points, ones, (points * points).sum(-1, keepdim=True)], -1)
-    rows_s = torch.cat([normals, torch.zeros_like(ones), -(points * normals).sum(-1, keepdim=True)], -1)
+    rows_s = -2.0 * torch.cat([normals, torch.zeros_like(ones), -(points * normals).sum(-1, keepdim=True)], -1)
     return AgnosticTargets(points, normals, tgt.index_select(0, rows), w.index_select(0, obj), rows_r, rows_s)
 
 
@@ -101,8 +101,9 @@ def nearest_aligned(hand: torch.Tensor, t: AgnosticTargets, chunk_elements: int 
     object point, ``n`` object points at a time.
 
     One batched product per chunk gives both |h - o|^2 = [h, |h|^2, 1].[-2o, 1, |o|^2] and
-    (h - o).n = [h, |h|^2, 1].[n, 0, -o.n], as (B, 2n, P) rows, so the reduction runs along the
-    last axis (contiguous)."""
+    -2 (h - o).n = [h, |h|^2, 1].(-2 [n, 0, -o.n]), as (B, 2n, P) rows, so the reduction runs along
+    the last axis (contiguous). The search ranks |h - o| exp(-2 cos), the aligned distance over the
+    constant e^2: two passes fewer over the chunk."""
     h = hand.detach().to(t.points.dtype)
     B, P, _ = h.shape
     N = t.points.shape[1]
@@ -115,10 +116,10 @@ def nearest_aligned(hand: torch.Tensor, t: AgnosticTargets, chunk_elements: int 
     for a in range(0, N, step):
         b = min(N, a + step)
         prod = torch.bmm(torch.cat([t.rows_r[:, a:b], t.rows_s[:, a:b]], 1), h_aug)  # (B, 2n, P)
-        r, cos = prod[:, : b - a], prod[:, b - a:]
+        r, s = prod[:, : b - a], prod[:, b - a:]
         r.clamp_min_(0.0).sqrt_()  # |h - o|
-        cos.div_(r + COS_GUARD).mul_(-2.0).add_(2.0).exp_().mul_(r)  # the aligned distance
-        out[:, a:b] = cos.argmin(dim=2)
+        s.div_(r + COS_GUARD).exp_().mul_(r)  # -2 cos, then the aligned distance / e^2
+        out[:, a:b] = s.argmin(dim=2)
     return out
 
 
