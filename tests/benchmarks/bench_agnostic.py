@@ -13,13 +13,11 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 import tempfile
 import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_optimize import _object  # noqa: E402  (tests/benchmarks is the script's folder)
+from bench_optimize import _object, opposing_patches  # noqa: E402  (tests/benchmarks is the script's folder)
 
 
 def main(argv=None) -> int:
@@ -37,7 +35,6 @@ def main(argv=None) -> int:
     torch.set_num_threads(args.threads)
     from cedex.align import align_contacts, hand_agnostic_maps, spec_mapping
     from cedex.hands.model import HandModel
-    from cedex.hands.parts import HUMAN_PARTS
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig
     from cedex.optimize.optimizer import optimize_grasps
@@ -47,15 +44,8 @@ def main(argv=None) -> int:
         rec = ObjectRecord.load(_object(Path(tmp)))
     ta = TensorArgs.from_config(args.device)
     model = HandModel.load(args.hand, ta)
-    pts = torch.as_tensor(rec.points, dtype=torch.float64)
+    pts, contact, part = opposing_patches(rec.points, float(abs(rec.points).max()))
     normals = torch.as_tensor(rec.normals, dtype=torch.float64)
-    half = float(pts.abs().max())
-    r = torch.linalg.norm(pts[:, 1:], dim=1)
-    plus, minus = (pts[:, 0] > 0.8 * half) & (r < 0.015), (pts[:, 0] < -0.8 * half) & (r < 0.015)
-    contact = (plus | minus).double()
-    part = torch.zeros(pts.shape[0], 16, dtype=torch.float64)
-    part[plus, HUMAN_PARTS.index("thumb_distal")] = 1
-    part[minus, HUMAN_PARTS.index("index_distal")] = 1
     maps = {"aligned": [align_contacts(pts, contact, part, spec_mapping(model.spec))],
             "agnostic": [hand_agnostic_maps(contact, model.part_names)]}
     sdf = rec.sdf(ta)

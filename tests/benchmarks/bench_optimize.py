@@ -34,6 +34,22 @@ def _object(workdir: Path) -> Path:
     return path
 
 
+def opposing_patches(points, half: float):
+    """A thumb patch at +x and an index patch at -x (1.5 cm discs beyond 0.8 ``half``): the
+    benchmarks' contact map on object points (N, 3) -> (points (N, 3), contact (N,), part (N, 16))."""
+    import torch
+
+    from cedex.hands.parts import HUMAN_PARTS
+
+    pts = torch.as_tensor(points, dtype=torch.float64)
+    r = torch.linalg.norm(pts[:, 1:], dim=1)
+    plus, minus = (pts[:, 0] > 0.8 * half) & (r < 0.015), (pts[:, 0] < -0.8 * half) & (r < 0.015)
+    part = torch.zeros(pts.shape[0], 16, dtype=torch.float64)
+    part[plus, HUMAN_PARTS.index("thumb_distal")] = 1
+    part[minus, HUMAN_PARTS.index("index_distal")] = 1
+    return pts, (plus | minus).double(), part
+
+
 def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, workdir: Path) -> dict:
     import numpy as np
     import torch
@@ -41,7 +57,6 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
     torch.set_num_threads(threads)
     from cedex.align import align_contacts, spec_mapping
     from cedex.hands.model import HandModel
-    from cedex.hands.parts import HUMAN_PARTS
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig
     from cedex.optimize.optimizer import optimize_grasps
@@ -49,14 +64,7 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
 
     ta = TensorArgs.from_config(device)
     rec = ObjectRecord.load(_object(workdir))
-    pts = torch.as_tensor(rec.points, dtype=torch.float64)
-    half = float(np.abs(rec.points).max())
-    r = torch.linalg.norm(pts[:, 1:], dim=1)
-    plus, minus = (pts[:, 0] > 0.8 * half) & (r < 0.015), (pts[:, 0] < -0.8 * half) & (r < 0.015)
-    contact = (plus | minus).double()
-    part = torch.zeros(pts.shape[0], 16, dtype=torch.float64)
-    part[plus, HUMAN_PARTS.index("thumb_distal")] = 1
-    part[minus, HUMAN_PARTS.index("index_distal")] = 1
+    pts, contact, part = opposing_patches(rec.points, float(np.abs(rec.points).max()))
     model = HandModel.load(hand, ta)
     maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
     cfg = OptimizeConfig(n_init=grasps, iterations=iterations, top_k=8, device=device)

@@ -59,11 +59,9 @@ def object_file(obj: str, workdir: Path) -> Path:
 def grasps_file(hand: str, obj: str, workdir: Path, grasps: int) -> Path:
     """Optimised grasps of ``hand`` on ``obj`` (cached): 2 x grasps initial poses, the best ``grasps`` kept."""
     import numpy as np
-    import torch
 
     from cedex.align import align_contacts, spec_mapping
     from cedex.hands.model import HandModel
-    from cedex.hands.parts import HUMAN_PARTS
     from cedex.io.grasps import write_grasps
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig
@@ -73,15 +71,10 @@ def grasps_file(hand: str, obj: str, workdir: Path, grasps: int) -> Path:
     path = workdir / "grasps" / model.name / f"{obj}_{grasps}.h5"
     if path.exists():
         return path
+    from bench_optimize import opposing_patches
+
     rec = ObjectRecord.load(object_file(obj, workdir))
-    pts = torch.as_tensor(rec.points, dtype=torch.float64)
-    half = float(np.abs(rec.points[:, 0]).max())
-    r = torch.linalg.norm(pts[:, 1:], dim=1)
-    plus, minus = (pts[:, 0] > 0.8 * half) & (r < 0.015), (pts[:, 0] < -0.8 * half) & (r < 0.015)
-    contact = (plus | minus).double()
-    part = torch.zeros(pts.shape[0], 16, dtype=torch.float64)
-    part[plus, HUMAN_PARTS.index("thumb_distal")] = 1
-    part[minus, HUMAN_PARTS.index("index_distal")] = 1
+    pts, contact, part = opposing_patches(rec.points, float(np.abs(rec.points[:, 0]).max()))
     maps = [align_contacts(pts, contact, part, spec_mapping(model.spec))]
     cfg = OptimizeConfig(n_init=2 * grasps, top_k=grasps)
     res = optimize_grasps(model, pts, rec.sdf(model.tensor_args), maps, cfg, seed_keys=(model.name, obj))
