@@ -211,3 +211,34 @@ def test_agnostic_objects_in_one_batch_agree_with_each_alone():
         _close(b, a, f"agnostic {t.seed_keys[1]}")
     aligned = optimize_objects(model, _tasks(model)[::2], CFG)
     assert not np.allclose(aligned[0].all_energy, batched[0].all_energy, rtol=1e-2)
+
+
+def test_grasps_file_records_the_settings_and_the_selection_rule(tmp_path):
+    """`run_optimize` with the ablations' settings: the grasps file's config attribute names the
+    alignment, the physics losses and the selection rule that chose its grasps; with
+    ``physics_losses: none`` its energy curves have the main phase's rows only."""
+    import json
+
+    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.io.contacts import ContactMaps, write_contacts
+    from cedex.io.grasps import read_grasps
+    from cedex.objects.prepare import IngestConfig, prepare_object
+    from cedex.objects.record import ObjectRecord
+    from cedex.optimize.run import run_optimize
+
+    obj = tmp_path / "sphere.h5"
+    prepare_object("builtin:sphere_s", obj, object_id="sphere_s", config=IngestConfig(sdf_resolution=24, n_points=512))
+    pts = torch.as_tensor(ObjectRecord.load(obj).points, dtype=torch.float64)
+    contact = (pts[:, 0].abs() > 0.6 * pts[:, 0].abs().max()).float().numpy()
+    part = np.zeros((1, pts.shape[0], 16), dtype=np.float32)
+    part[0, :, HUMAN_PARTS.index("index_distal")] = 1
+    write_contacts(tmp_path / "c.h5", ContactMaps(contact[None], part))
+    cfg = OptimizeConfig(n_init=4, top_k=2, iterations=6, penetration_iterations=3, alignment="agnostic",
+                         physics_losses="none", selection="energy")
+    run_optimize(HAND, obj, tmp_path / "c.h5", tmp_path / "g.h5", cfg, progress=False)
+    g = read_grasps(tmp_path / "g.h5")
+    recorded = json.loads(g.attrs["config"])
+    assert (recorded["alignment"], recorded["physics_losses"], recorded["selection"]) == ("agnostic", "none", "energy")
+    assert g.groups["history"]["energy_mean"].shape == (6, 1)  # no penetration phase
+    np.testing.assert_allclose(g.groups["aligned"]["contact"][0], contact, atol=1e-7)  # the target: the human map
+    assert np.all((g.energy_terms["contact"] > 0) & (g.energy_terms["contact"] < 1))
