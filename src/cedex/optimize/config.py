@@ -34,7 +34,8 @@ class OptimizeConfig:
 
     ``n_init`` initial wrist poses per contact map (spread on a sphere around the
     object), ``iterations`` Adam steps on the full energy, then
-    ``penetration_iterations`` steps that only remove penetration; the ``top_k``
+    ``penetration_iterations`` steps that only remove penetration, with the terms of the
+    ``physics_losses`` named (none: no such steps); the ``top_k``
     lowest-energy grasps of each contact map are kept. ``batch_poses``: the most grasps
     optimised together; the contact maps of several objects share a batch (whole maps, at
     least one per batch), so a shard's objects take one descent instead of one each. 64: on
@@ -64,8 +65,8 @@ class OptimizeConfig:
     spf_threshold: float = 0.01
     spf_eta: float = 1.0
     contact_threshold: float = 0.05
-    alignment: str = "aligned"  # "aligned" (topological merging) | "agnostic" (GenDexGrasp, no alignment)
-    physics_losses: str = "all"  # none | spf | spf_erf | all
+    alignment: str = "aligned"  # "aligned" (topological merging) | "agnostic" (GenDexGrasp's contact loss, no alignment)
+    physics_losses: str = "all"  # none | spf | spf_erf | all: the losses of both phases (optimizer.PENETRATION_TERMS)
     seed: int = 0
     device: str = "cpu"
     dtype: str = "float32"
