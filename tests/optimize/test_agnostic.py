@@ -216,7 +216,8 @@ def test_agnostic_objects_in_one_batch_agree_with_each_alone():
 def test_grasps_file_records_the_settings_and_the_selection_rule(tmp_path):
     """`run_optimize` with the ablations' settings: the grasps file's config attribute names the
     alignment, the physics losses and the selection rule that chose its grasps; with
-    ``physics_losses: none`` its energy curves have the main phase's rows only."""
+    ``physics_losses: none`` its energy curves have the main phase's rows only; a rerun writes
+    the same bytes."""
     import json
 
     from cedex.hands.parts import HUMAN_PARTS
@@ -235,7 +236,9 @@ def test_grasps_file_records_the_settings_and_the_selection_rule(tmp_path):
     write_contacts(tmp_path / "c.h5", ContactMaps(contact[None], part))
     cfg = OptimizeConfig(n_init=4, top_k=2, iterations=6, penetration_iterations=3, alignment="agnostic",
                          physics_losses="none", selection="energy")
-    run_optimize(HAND, obj, tmp_path / "c.h5", tmp_path / "g.h5", cfg, progress=False)
+    for name in ("g.h5", "again.h5"):
+        run_optimize(HAND, obj, tmp_path / "c.h5", tmp_path / name, cfg, progress=False)
+    assert (tmp_path / "g.h5").read_bytes() == (tmp_path / "again.h5").read_bytes()  # same config, same bytes
     g = read_grasps(tmp_path / "g.h5")
     recorded = json.loads(g.attrs["config"])
     assert (recorded["alignment"], recorded["physics_losses"], recorded["selection"]) == ("agnostic", "none", "energy")
