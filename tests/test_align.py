@@ -8,7 +8,7 @@ import pytest
 import torch
 
 from cedex.align import align_contacts, merge_pair, merge_parts, remap_toward
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from cedex.optimize.init import fibonacci_sphere
 
 R = 0.05

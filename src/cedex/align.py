@@ -23,7 +23,7 @@ from typing import Sequence
 import torch
 import torch.nn.functional as F
 
-from .hands.parts import HUMAN_PARTS
+from .human_parts import HUMAN_PARTS
 
 CONTACT_EPS = 1e-6
 

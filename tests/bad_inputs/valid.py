@@ -33,7 +33,7 @@ class Valid:
 
 
 def _contact_maps(points: np.ndarray):
-    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.human_parts import HUMAN_PARTS
 
     N = len(points)
     contact = np.zeros((K, N), np.float32)

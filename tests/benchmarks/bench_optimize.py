@@ -41,7 +41,7 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
     torch.set_num_threads(threads)
     from cedex.align import align_contacts, spec_mapping
     from cedex.hands.model import HandModel
-    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.human_parts import HUMAN_PARTS
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig
     from cedex.optimize.optimizer import optimize_grasps

@@ -63,7 +63,7 @@ def grasps_file(hand: str, obj: str, workdir: Path, grasps: int) -> Path:
 
     from cedex.align import align_contacts, spec_mapping
     from cedex.hands.model import HandModel
-    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.human_parts import HUMAN_PARTS
     from cedex.io.grasps import write_grasps
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig

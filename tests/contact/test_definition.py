@@ -7,7 +7,7 @@ import pytest
 
 from cedex.contact.definition import ContactDefinition, contact_from_hand_points
 from cedex.errors import InputError
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 
 
 def _plane(n=21, spacing=0.002):

@@ -11,7 +11,7 @@ import pytest
 
 from cedex.contact.synthetic import primitive_surface, synthetic_human_contacts
 from cedex.errors import InputError
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from cedex.io.human_contacts import HumanContacts, read_human_contacts, write_human_contacts
 
 N = 128
@@ -123,7 +123,7 @@ def test_sampled_contact_file_is_recognised(tmp_path):
 
 def test_converter_from_posed_hand_vertices(tmp_path):
     """convert_hand_grasps: an object file + posed hand vertices in the source mesh frame."""
-    from cedex.io.human_contacts import convert_hand_grasps
+    from cedex.contact.convert import convert_hand_grasps
     from cedex.objects.prepare import IngestConfig, prepare_object
 
     obj = tmp_path / "cube_m.h5"

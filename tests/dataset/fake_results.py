@@ -41,7 +41,7 @@ def write_object_list(path: Path) -> Path:
 
 
 def _contacts(points: np.ndarray, rng: np.random.Generator):
-    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.human_parts import HUMAN_PARTS
 
     N = len(points)
     contact = np.zeros((K, N), np.float32)

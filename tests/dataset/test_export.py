@@ -223,7 +223,8 @@ def test_optional_columns_equal_the_filtered_files(dataset_dir, fake_tree):
 def test_agreement_uses_pybullets_flag_under_another_success_rule(fake_tree, tmp_path):
     """With ``success_rule: mujoco`` the contract's ``success`` is MuJoCo's; ``engines_agree`` still compares
     pybullet's (``pybullet/success``) with MuJoCo's."""
-    from cedex.dataset.filtered import read_filtered
+    from cedex.dataset.columns import optional_grasp_values
+    from cedex.io.filtered import read_filtered
 
     path = tmp_path / "f.h5"
     shutil.copy(fake_tree / "results" / "filtered" / "gripper2" / "cube_s.h5", path)
@@ -232,7 +233,7 @@ def test_agreement_uses_pybullets_flag_under_another_success_rule(fake_tree, tmp
         del f["success"]
         f["success"] = mj
         f["pybullet/success"] = pb
-    cols = read_filtered(path).optional_columns()
+    cols = optional_grasp_values(read_filtered(path))
     assert cols["engines_agree"].tolist() == (pb == mj).tolist() and cols["success_mujoco"].tolist() == mj.tolist()
 
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from cedex.hands.model import HandModel, rigid_body_groups
+from cedex.hands.model import HandModel
+from cedex.hands.tree import rigid_body_groups
 from cedex.hands.spec import HandSpec
 
 

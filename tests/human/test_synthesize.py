@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cedex.cli import main
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from cedex.human.evaluate import thumb_opposition
 from cedex.human.synthesize import SynthesisConfig, _realises
 from cedex.human.taxonomy import BY_NAME

@@ -13,7 +13,7 @@ import torch
 from cedex.align import align_contacts, spec_mapping
 from cedex.errors import InputError
 from cedex.hands.model import HandModel
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from cedex.objects.sdf import SDFGrid
 from cedex.objects.sdf_stack import SDFStack
 from cedex.optimize.config import OptimizeConfig

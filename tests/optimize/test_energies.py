@@ -9,7 +9,7 @@ import torch
 
 from cedex.align import align_contacts
 from cedex.hands.model import HandModel
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from cedex.hands.spec import HandSpec
 from cedex.optimize.config import OptimizeConfig
 from cedex.optimize.energies import build_contact_targets, erf, joint_limit, part_point_table, spf, srf

@@ -11,7 +11,7 @@ import torch
 
 from cedex.align import align_contacts, spec_mapping
 from cedex.hands.model import HandModel
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from cedex.hands.registry import builtin_names
 from cedex.optimize.config import OptimizeConfig
 from cedex.optimize.init import fibonacci_sphere

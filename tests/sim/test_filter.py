@@ -69,10 +69,11 @@ def test_filtered_file_contract(pinch_grasps, tmp_path):
         for n in GRASP_DATASETS + FILTERED_DATASETS:
             assert n in h
         assert list(h.attrs["joint_names"]) == list(g.attrs["joint_names"])
-    # the dataset stage's reader accepts it
-    from cedex.dataset.filtered import read_filtered as dataset_read
+    # the header the export reads agrees with the full read
+    from cedex.io.filtered import filtered_header
 
-    assert dataset_read(out).count == 3
+    h = filtered_header(out)
+    assert (h["G"], h["K"], h["directions"], h["joint_names"]) == (3, 6, f.directions, f.grasps.joint_names)
 
 
 def test_same_bytes_twice_and_with_two_workers(pinch_grasps, tmp_path):
@@ -199,9 +200,7 @@ def test_cli(pinch_grasps, tmp_path, capsys):
     assert np.isnan(pos[2]).all()  # not simulated
     # the last position is the last phase's displacement away from the end of closing
     assert np.linalg.norm(pos[0, -1] - pos[0, 100]) == pytest.approx(f.displacement_m[0, -1], abs=1e-6)
-    from cedex.dataset.filtered import read_filtered as dataset_read
-
-    assert dataset_read(out).groups["trajectory"]["object_pos"].shape == (3, T, 3)
+    assert f.group("trajectory")["object_pos"].shape == (3, T, 3)  # the audit's view of the group
     rc = main(["filter", "--hand", HAND, "--grasps", str(grasps), "--object", str(case.object_path),
                "--out", str(tmp_path / "x.h5"), "--set", "frictoin=2", "--no-progress"])
     assert rc == 1 and "sim.frictoin" in capsys.readouterr().err

@@ -82,26 +82,26 @@ def _summary(i: int, f, hand: str, object_id: str, directions, threshold: float,
     lines = [
         f"## grasp {i} of {f.count}: {'SUCCESS' if ok else 'FAILED'}" + ("" if ok else f" ({f.failure_reason[i]})"),
         "",
-        f"hand `{hand}`, object `{object_id}`, contact map {int(f.contact_index[i])}, initial pose {int(f.init_index[i])}",
+        f"hand `{hand}`, object `{object_id}`, contact map {int(f.grasps.contact_index[i])}, initial pose {int(f.grasps.init_index[i])}",
         "",
         "| quantity | value |",
         "| --- | --- |",
         f"| success | {ok} |",
         f"| success (strict profile) | {bool(f.success_strict[i])} |",
-        f"| energy | {_fmt(f.energy[i], digits=5)} |",
-        *[f"| energy term `{k}` | {_fmt(v[i], digits=5)} |" for k, v in f.energy_terms.items()],
+        f"| energy | {_fmt(f.grasps.energy[i], digits=5)} |",
+        *[f"| energy term `{k}` | {_fmt(v[i], digits=5)} |" for k, v in f.grasps.energy_terms.items()],
         f"| initial penetration (mm) | {_fmt(f.penetration_m[i], 1000, 2)} |",
         f"| displacement threshold (mm) | {_fmt(threshold, 1000, 1)} |",
         *[f"| displacement {d} (mm) | {_fmt(f.displacement_m[i, k], 1000, 2)}"
           + (f" (strict {_fmt(strict_disp[i, k], 1000, 2)})" if strict_disp is not None else "") + " |"
           for k, d in enumerate(directions)],
-        f"| wrist position (m) | {', '.join(_fmt(x, digits=4) for x in f.wrist_pos[i])} |",
-        f"| wrist quaternion (w, x, y, z) | {', '.join(_fmt(x, digits=4) for x in f.wrist_quat_wxyz[i])} |",
+        f"| wrist position (m) | {', '.join(_fmt(x, digits=4) for x in f.grasps.wrist_pos[i])} |",
+        f"| wrist quaternion (w, x, y, z) | {', '.join(_fmt(x, digits=4) for x in f.grasps.wrist_quat_wxyz[i])} |",
         "",
         "| joint | q | q after closing |",
         "| --- | --- | --- |",
-        *[f"| `{n}` | {_fmt(f.q[i, j], digits=4)} | {_fmt(f.q_after_close[i, j], digits=4)} |"
-          for j, n in enumerate(f.joint_names)],
+        *[f"| `{n}` | {_fmt(f.grasps.q[i, j], digits=4)} | {_fmt(f.q_after_close[i, j], digits=4)} |"
+          for j, n in enumerate(f.grasps.joint_names)],
     ]
     return "\n".join(lines)
 
@@ -136,9 +136,9 @@ Sources:
 def _load(hand: str, object_id: str, results: Path):
     from ..hands.model import HandModel
     from ..io.contacts import read_contacts
+    from ..io.filtered import read_filtered
     from ..io.grasps import read_grasps
     from ..objects.record import ObjectRecord
-    from ..dataset.filtered import read_filtered
     from ..dataset.sources import ResultsTree
 
     model = HandModel.load(hand)
@@ -151,7 +151,8 @@ def _load(hand: str, object_id: str, results: Path):
     record = ObjectRecord.load(files["object"])
     maps = read_contacts(files["contacts"], n_points=record.points.shape[0])
     f = read_filtered(files["filtered"])
-    groups = dict(f.groups)
+    groups = {n: f.group(n) for n in ("aligned", "history", "init", "strict", "trajectory")}
+    groups = {n: g for n, g in groups.items() if g}
     if ("aligned" not in groups or "history" not in groups) and files["grasps"].is_file():
         g = read_grasps(files["grasps"]).groups
         for k in ("aligned", "history"):
@@ -243,7 +244,7 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
     steps = np.arange(G)
     idx = [rr.TimeColumn(GRASP_TIMELINE, sequence=steps)]
     # the hand: one transform per link and grasp, sent as columns
-    poses = link_poses(model, f.wrist_pos[:G], f.wrist_quat_wxyz[:G], f.q[:G])  # (G, L, 4, 4)
+    poses = link_poses(model, f.grasps.wrist_pos[:G], f.grasps.wrist_quat_wxyz[:G], f.grasps.q[:G])  # (G, L, 4, 4)
     shaped = sorted({m.link_index for m in link_meshes(model)})
     for li in shaped:
         path = f"world/hand/{rr.escape_entity_path_part(model.link_names[li])}"
@@ -253,7 +254,7 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
     metrics = {
         "success": f.success[:G].astype(np.float64),
         "success_strict": f.success_strict[:G].astype(np.float64),
-        "energy": f.energy[:G].astype(np.float64),
+        "energy": f.grasps.energy[:G].astype(np.float64),
         "penetration_mm": 1000.0 * f.penetration_m[:G].astype(np.float64),
     }
     disp = f.displacement_m[:G].astype(np.float64)
@@ -313,9 +314,9 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
                                                                 labels=[f"grasp {i} object path"]))
         rec.log("grasp/summary", rr.TextDocument(_summary(i, f, hand, object_id, directions, threshold, strict_disp),
                                                  media_type="text/markdown"))
-        rec.log("log", rr.TextLog(f"grasp {i}: {label} (map {int(f.contact_index[i])}, energy {f.energy[i]:.4g})",
+        rec.log("log", rr.TextLog(f"grasp {i}: {label} (map {int(f.grasps.contact_index[i])}, energy {f.grasps.energy[i]:.4g})",
                                   level="INFO" if ok else "WARN"))
-        k = int(f.contact_index[i])
+        k = int(f.grasps.contact_index[i])
         if k != last_map and 0 <= k < maps.count:
             last_map = k
             pts = record.points

@@ -27,7 +27,7 @@ from pathlib import Path
 import torch
 
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..io.atomic import atomic_path
 from .config import ContactConfig, EvalConfig, ModelConfig, TrainConfig, _plain, model_hash
 from .model import ContactCVAE

@@ -23,7 +23,7 @@ from pathlib import Path
 
 from ..closed_config import field_names, reject_unknown_keys
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 
 ARCH_VERSION = 1  # bump when the network's code changes what a state dict means
 

@@ -16,7 +16,7 @@ of an object point is the human part of its nearest hand point (Euclidean), for 
 (the CVAE's part loss weights points by contact, so far points matter little).
 
 Both the human-grasp synthesis (``cedex.human``) and the converters of real data
-(:func:`cedex.io.human_contacts.convert_hand_grasps`) compute contact with
+(:func:`cedex.contact.convert.convert_hand_grasps`) compute contact with
 :func:`contact_from_hand_points`, so training data from either source means the same thing.
 """
 
@@ -34,7 +34,7 @@ import yaml
 
 from ..closed_config import closed_dataclass
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 
 DECAYS = ("inverse", "inverse_square", "sigmoid", "linear")
 

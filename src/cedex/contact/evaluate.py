@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..rotations import random_rotations
 from ..seeding import torch_generator
 from .config import EvalConfig

@@ -19,7 +19,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..io.human_contacts import HumanContacts, write_human_contacts
 from ..seeding import derive_seed
 from .definition import ContactDefinition, contact_from_hand_points

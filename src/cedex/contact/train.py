@@ -22,7 +22,7 @@ import numpy as np
 import torch
 
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..io.atomic import write_text_atomic
 from ..seeding import derive_seed, torch_generator
 from ..tensor_args import TensorArgs

@@ -36,11 +36,11 @@ import pyarrow.parquet as pq
 import yaml
 
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..io.atomic import write_text_atomic
 from .columns import (CONTACTS, FORCE_PHASES, GRASPS, MUJOCO, OBJECTS, ROBUSTNESS, Column, arrow_leaf_and_shape,
                       columns_for, parse_shape_text)
-from .export import read_cedex_metadata
+from .metadata import read_cedex_metadata
 from .layout import CARD_NAME, SPLITS, config_shards, other_files, parquet_files, split_pattern
 from .stats import (AGREEMENT_COLUMNS, ALL, NA, ROBUSTNESS_COLUMNS, STAT_COLUMNS, TableRow, dataset_statistics,
                     engine_agreement, format_stat, robustness_table, size_category, total_grasps)

@@ -21,7 +21,10 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Sequence
 
-from ..hands.parts import HUMAN_PARTS
+import numpy as np
+
+from ..human_parts import HUMAN_PARTS
+from ..io.filtered import FEATURES, FilteredFile, engine_flags
 
 GRASPS, OBJECTS, CONTACTS = "grasps", "objects", "contacts"
 RESERVED_CONFIGS = (OBJECTS, CONTACTS)
@@ -99,8 +102,8 @@ def energy_column(term: str) -> Column:
 
 
 #: the optional grasp columns, by the filtered-file feature that brings them (:func:`optional_grasp_columns`)
-MUJOCO, ROBUSTNESS, DEXGRASPBENCH = "mujoco", "robustness", "dexgraspbench"
-OPTIONAL_FEATURES = (MUJOCO, ROBUSTNESS, DEXGRASPBENCH)
+OPTIONAL_FEATURES = tuple(FEATURES)  # the filtered file's optional results
+MUJOCO, ROBUSTNESS, DEXGRASPBENCH = OPTIONAL_FEATURES
 
 
 def optional_grasp_columns(features: Sequence[str]) -> list[Column]:
@@ -129,6 +132,21 @@ def optional_grasp_columns(features: Sequence[str]) -> list[Column]:
                            "0.1 kg object, 10 x mass N along six axes for 2 s each, friction 0.6, under 5 cm and "
                            "15 degrees from the initial pose)"))
     return cols
+
+
+def optional_grasp_values(ff: FilteredFile) -> dict[str, np.ndarray]:
+    """The values of :func:`optional_grasp_columns` that filtered file ``ff`` has, (G,) each."""
+    out: dict[str, np.ndarray] = {}
+    flags = engine_flags(ff.success, ff.success_strict, ff.extras)
+    if flags is not None:
+        out.update(success_mujoco=flags["mujoco"], success_strict_mujoco=flags["mujoco_strict"],
+                   engines_agree=flags["pybullet"] == flags["mujoco"],
+                   engines_agree_strict=flags["pybullet_strict"] == flags["mujoco_strict"])
+    if "robustness" in ff.extras:
+        out["robustness"] = np.asarray(ff.extras["robustness"], np.float32)
+    if "dexgraspbench/success" in ff.extras:
+        out["success_dexgraspbench"] = np.asarray(ff.extras["dexgraspbench/success"], bool)
+    return out
 
 
 def grasp_columns(energy_terms: Sequence[str] = (), features: Sequence[str] = ()) -> list[Column]:

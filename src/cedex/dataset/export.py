@@ -20,26 +20,25 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Iterable, Sequence
 
-import h5py
 import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..io import schema as S
 from ..io.atomic import atomic_dir
-from ..io.h5 import read_attr
-from ..io.h5read import open_h5
-from .columns import CONTACTS, GRASPS, OBJECTS, Column, columns_for, features_for
-from .filtered import filtered_header, read_filtered
+from ..io.filtered import filtered_header, read_filtered
+from ..io.grasps import read_grasps
+from ..io.h5read import dataset_shape, read_root
+from .columns import CONTACTS, GRASPS, OBJECTS, Column, columns_for, features_for, optional_grasp_values
 from .layout import SPLITS, shard_count, shard_relpath
+from .metadata import METADATA_KEY
 from .sources import BuildInputs, ObjectRow, collect_inputs
 
 log = logging.getLogger(__name__)
 
 FORMAT_VERSION = 1
-METADATA_KEY = b"cedex"
 TARGET_SHARD_BYTES = 256 << 20  # uncompressed; parquet shards come out smaller
 TARGET_ROW_GROUP_BYTES = 32 << 20
 PARQUET_OPTIONS = dict(compression="zstd", compression_level=6, write_statistics=True, use_dictionary=True)
@@ -89,11 +88,6 @@ def make_schema(columns: Sequence[Column], sizes: dict[str, int], meta: dict) ->
     md = dict(schema.metadata or {})
     md[METADATA_KEY] = json.dumps(meta, sort_keys=True).encode()
     return schema.with_metadata(md), features
-
-
-def read_cedex_metadata(path: str | Path) -> dict:
-    md = pq.read_schema(path).metadata or {}
-    return json.loads(md[METADATA_KEY]) if METADATA_KEY in md else {}
 
 
 class SplitWriter:
@@ -256,17 +250,16 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
         gattrs: dict = {}
         gpath = inputs.results.grasps_file(hand, o.object_id)
         if gpath.exists():
-            with open_h5(gpath, "grasps") as f:
-                gattrs = {k: _json_attr(read_attr(f, k)) for k in f.attrs if k not in ("joint_names", "object_id")}
+            gattrs = {k: _json_attr(v) for k, v in read_root(gpath, "grasps")[0].items()
+                      if k not in ("joint_names", "object_id")}
         if "config" in gattrs:
             prov_opt.add(gattrs["config"])
         if "seed" in gattrs:
             seeds.add(gattrs["seed"])
         if "cedex_version" in gattrs:
             versions.add(gattrs["cedex_version"])
-        with open_h5(inputs.results.filtered_file(hand, o.object_id), "filtered") as f:
-            fattrs = {k: _json_attr(read_attr(f, k)) for k in f.attrs
-                      if k != "joint_names" and "object" not in k and k not in ("hand", "filter_hand")}
+        fattrs = {k: _json_attr(v) for k, v in read_root(inputs.results.filtered_file(hand, o.object_id), "filtered")[0].items()
+                  if k != "joint_names" and "object" not in k and k not in ("hand", "filter_hand")}
         # the filter stage's own attributes: what it did not copy unchanged from the grasps file
         prov_filter.add({k: v for k, v in fattrs.items() if k not in gattrs or gattrs[k] != v})
     meta = {
@@ -287,20 +280,23 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
         for o, G in _progress(items, f"{hand}/{split}", len(items), progress):
             if G == 0:
                 continue
-            fg = read_filtered(inputs.results.filtered_file(hand, o.object_id), groups=False)
-            if fg.count != G:
-                raise InputError(fg.path, "success", f"{G} rows", fg.count)
+            fpath = inputs.results.filtered_file(hand, o.object_id)
+            ff = read_filtered(fpath)
+            if ff.count != G:
+                raise InputError(fpath, "success", f"{G} rows", ff.count)
+            g, f32, i64 = ff.grasps, np.float32, np.int64
             data = {
                 "object_id": [o.object_id] * G, "split": [split] * G, "hand": [hand] * G,
-                "grasp_index": np.arange(G, dtype=np.int64),
+                "grasp_index": np.arange(G, dtype=i64),
                 "joint_names": np.array([joint_names] * G, dtype=object),
-                "wrist_pos": fg.wrist_pos, "wrist_quat_wxyz": fg.wrist_quat_wxyz, "q": fg.q,
-                "q_after_close": fg.q_after_close, "energy": fg.energy,
-                **{f"energy_{t}": fg.energy_terms[t] for t in terms},
-                "contact_index": fg.contact_index, "init_index": fg.init_index, "success": fg.success,
-                "success_strict": fg.success_strict, "displacement_m": fg.displacement_m,
-                "penetration_m": fg.penetration_m, "failure_reason": fg.failure_reason,
-                **fg.optional_columns(),
+                "wrist_pos": g.wrist_pos.astype(f32), "wrist_quat_wxyz": g.wrist_quat_wxyz.astype(f32),
+                "q": g.q.astype(f32), "q_after_close": ff.q_after_close.astype(f32), "energy": g.energy.astype(f32),
+                **{f"energy_{t}": g.energy_terms[t].astype(f32) for t in terms},
+                "contact_index": g.contact_index.astype(i64), "init_index": g.init_index.astype(i64),
+                "success": ff.success, "success_strict": ff.success_strict,
+                "displacement_m": ff.displacement_m.astype(f32), "penetration_m": ff.penetration_m.astype(f32),
+                "failure_reason": list(ff.failure_reason),
+                **optional_grasp_values(ff),
             }
             w.write(_table(columns, schema, data))
         report.files += w.close()
@@ -311,29 +307,25 @@ def export_grasps(inputs: BuildInputs, hand: str, root: Path, base_meta: dict, p
 def _object_fields(path: Path) -> dict:
     """The ``objects`` row of one object file (validated against the object contract)."""
     S.validate_object_file(path)
-    with open_h5(path, "object") as f:
-        return {
-            "object_id": read_attr(f, S.OBJECT_ID),
-            "source_path": read_attr(f, S.SOURCE_PATH),
-            "unit_scale": float(read_attr(f, S.UNIT_SCALE)),
-            "center": np.asarray(f.attrs[S.CENTER], np.float64),
-            "points": np.asarray(f[S.POINTS], np.float32),
-            "normals": np.asarray(f[S.NORMALS], np.float32),
-            "mass": float(read_attr(f, S.MASS)),
-            "volume": float(read_attr(f, S.VOLUME)),
-            "bbox_extent": np.asarray(f.attrs[S.BBOX_EXTENT], np.float64),
-            "density": float(read_attr(f, S.DENSITY)),
-            "watertight_method": read_attr(f, S.WATERTIGHT_METHOD),
-            "seed": int(read_attr(f, S.SEED)) if S.SEED in f.attrs else None,
-        }
+    a, arr = read_root(path, "object", (S.POINTS, S.NORMALS))
+    return {
+        "object_id": a[S.OBJECT_ID],
+        "source_path": a[S.SOURCE_PATH],
+        "unit_scale": float(a[S.UNIT_SCALE]),
+        "center": np.asarray(a[S.CENTER], np.float64),
+        "points": arr[S.POINTS].astype(np.float32),
+        "normals": arr[S.NORMALS].astype(np.float32),
+        "mass": float(a[S.MASS]),
+        "volume": float(a[S.VOLUME]),
+        "bbox_extent": np.asarray(a[S.BBOX_EXTENT], np.float64),
+        "density": float(a[S.DENSITY]),
+        "watertight_method": a[S.WATERTIGHT_METHOD],
+        "seed": int(a[S.SEED]) if S.SEED in a else None,
+    }
 
 
 def _n_points(inputs: BuildInputs) -> int:
-    path = inputs.results.object_file(inputs.objects[0].object_id)
-    with open_h5(path, "object") as f:
-        if S.POINTS not in f:
-            raise InputError(path, S.POINTS, "a dataset (N,3)", "missing")
-        return int(f[S.POINTS].shape[0])
+    return int(dataset_shape(inputs.results.object_file(inputs.objects[0].object_id), "object", S.POINTS)[0])
 
 
 def export_objects(inputs: BuildInputs, root: Path, base_meta: dict, progress: bool) -> ConfigReport:
@@ -346,13 +338,14 @@ def export_objects(inputs: BuildInputs, root: Path, base_meta: dict, progress: b
     # objects are few enough per shard to collect provenance while streaming; do a cheap attribute pass first
     for o in inputs.objects:
         path = inputs.results.object_file(o.object_id)
-        with open_h5(path, "object") as f:
-            if S.POINTS in f and f[S.POINTS].shape[0] != N:
-                raise InputError(path, S.POINTS, f"N = {N} points (as in the other object files)", f[S.POINTS].shape[0])
-            densities.add(float(read_attr(f, S.DENSITY)) if S.DENSITY in f.attrs else None)
-            m = read_attr(f, S.WATERTIGHT_METHOD) if S.WATERTIGHT_METHOD in f.attrs else "unknown"
-            methods[m] = methods.get(m, 0) + 1
-            seeds.add(int(read_attr(f, S.SEED)) if S.SEED in f.attrs else None)
+        n = dataset_shape(path, "object", S.POINTS)[0]
+        if n != N:
+            raise InputError(path, S.POINTS, f"N = {N} points (as in the other object files)", n)
+        a, _ = read_root(path, "object")
+        densities.add(float(a[S.DENSITY]) if S.DENSITY in a else None)
+        m = a.get(S.WATERTIGHT_METHOD, "unknown")
+        methods[m] = methods.get(m, 0) + 1
+        seeds.add(int(a[S.SEED]) if S.SEED in a else None)
         rows_by_split[o.split].append(o)
     meta = {**base_meta, "config": OBJECTS, "kind": OBJECTS, "sizes": sizes,
             "provenance": {"density": densities.values(), "watertight_method": dict(sorted(methods.items())),
@@ -385,13 +378,13 @@ def _aligned(inputs: BuildInputs, hand: str, object_id: str) -> tuple[np.ndarray
     for path in (inputs.results.filtered_file(hand, object_id), inputs.results.grasps_file(hand, object_id)):
         if not path.exists():
             continue
-        with open_h5(path, "grasps or filtered") as f:
-            if "aligned" in f and "contact" in f["aligned"] and "part" in f["aligned"]:
-                names = read_attr(f["aligned"], "part_names") if "part_names" in f["aligned"].attrs else None
-                if names is None:
-                    raise InputError(path, "aligned@part_names", "an attribute", "missing")
-                return (np.asarray(f["aligned/contact"], np.float32), np.asarray(f["aligned/part"], np.float32),
-                        [str(n) for n in names], path)
+        aligned = read_grasps(path).groups.get("aligned", {})  # a filtered file holds its grasps file's datasets
+        if "contact" in aligned and "part" in aligned:
+            names = aligned.get("@part_names")
+            if names is None:
+                raise InputError(path, "aligned@part_names", "an attribute", "missing")
+            return (np.asarray(aligned["contact"], np.float32), np.asarray(aligned["part"], np.float32),
+                    [str(n) for n in names], path)
     raise InputError(inputs.results.grasps_file(hand, object_id), "aligned/contact",
                      "the aligned robot maps (in the filtered or the grasps file)", "missing")
 
@@ -405,11 +398,7 @@ def export_contacts(inputs: BuildInputs, root: Path, base_meta: dict, progress: 
     part_names: dict[str, list[str]] = {}
     Ks: dict[str, int] = {}
     for o in inputs.objects:
-        path = inputs.results.contact_file(o.object_id)
-        with open_h5(path, "contact") as f:
-            if "contact" not in f:
-                raise InputError(path, "contact", "a dataset (K,N)", "missing")
-            Ks[o.object_id] = int(f["contact"].shape[0])
+        Ks[o.object_id] = int(dataset_shape(inputs.results.contact_file(o.object_id), "contact", "contact")[0])
     for h in hands:
         _, _, names, _ = _aligned(inputs, h, inputs.objects[0].object_id)
         part_names[h] = names

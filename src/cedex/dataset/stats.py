@@ -26,7 +26,7 @@ import pyarrow.parquet as pq
 
 from ..metrics import grasp_vectors
 from .columns import GRASPS
-from .export import read_cedex_metadata
+from .metadata import read_cedex_metadata
 from .layout import SPLITS, config_shards
 
 ALL = "all"

@@ -22,7 +22,7 @@ from ..tensor_args import CPU, TensorArgs
 from .geometry import geometry_area, geometry_keypoints, sample_surface
 from .shapes import ShapeSet
 from .spec import HandSpec
-from .tree import Joint, KinematicTree, Link, tree_to_urdf
+from .tree import Joint, KinematicTree, Link, rigid_body_groups, tree_to_urdf
 
 
 @dataclass(frozen=True)
@@ -498,18 +498,6 @@ class HandModel:
             "keypoints": int(self.keypoints_local.shape[0]),
             "controller": {"open": self.spec.controller_open, "close": self.spec.controller_close},
         }
-
-
-def rigid_body_groups(tree: KinematicTree) -> dict[str, list[str]]:
-    """Rigid bodies: the top link of each -> its links (joined to it by fixed joints), in tree order."""
-    by_child = tree.joint_by_child()
-    top: dict[str, str] = {}
-    groups: dict[str, list[str]] = {}
-    for n in tree.descendants(tree.root()):
-        j = by_child.get(n)
-        top[n] = top[j.parent] if j is not None and not j.movable else n
-        groups.setdefault(top[n], []).append(n)
-    return groups
 
 
 def _exact_chain_constants(chain, tree: KinematicTree, joint_names: list[str], ta: TensorArgs) -> None:

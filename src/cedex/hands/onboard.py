@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import SpecError
 from .geometry import geometry_mesh
-from .tree import KinematicTree, joint_motion
+from .tree import KinematicTree, joint_motion, rigid_body_groups
 
 PALM_BOX_MARGIN = 0.002  # m: a base phalanx within this of the palm's box belongs to the palm
 GRASP_DEPTH = 0.06  # m in front of the palm centre: the point closing moves the tips toward
@@ -50,8 +50,6 @@ def load_model(path: str | Path) -> KinematicTree:
 
 def rigid_bodies(tree: KinematicTree) -> dict[str, str]:
     """Each link -> the top link of its rigid body (links joined by fixed joints are one body)."""
-    from .model import rigid_body_groups
-
     return {n: top for top, links in rigid_body_groups(tree).items() for n in links}
 
 

@@ -23,7 +23,7 @@ from ..resources import schemas_dir
 from ..schema_errors import json_path, schema_error
 from ..settings import read_yaml
 from ..rotations import origin_to_transform_np
-from .parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from .tree import Geometry, Joint, KinematicTree, Link, Mimic, check_limits
 
 

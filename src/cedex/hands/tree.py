@@ -313,3 +313,15 @@ def tree_to_urdf(
 
 def source_path(path: str | Path) -> Path:
     return Path(path).expanduser().resolve()
+
+
+def rigid_body_groups(tree: KinematicTree) -> dict[str, list[str]]:
+    """Rigid bodies: the top link of each -> its links (joined to it by fixed joints), in tree order."""
+    by_child = tree.joint_by_child()
+    top: dict[str, str] = {}
+    groups: dict[str, list[str]] = {}
+    for n in tree.descendants(tree.root()):
+        j = by_child.get(n)
+        top[n] = top[j.parent] if j is not None and not j.movable else n
+        groups.setdefault(top[n], []).append(n)
+    return groups

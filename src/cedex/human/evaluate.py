@@ -6,7 +6,7 @@ import json
 
 import numpy as np
 
-from ..hands.parts import DIGITS, HUMAN_PARTS
+from ..human_parts import DIGITS, HUMAN_PARTS
 
 
 def thumb_opposition(points: np.ndarray, contact: np.ndarray, part: np.ndarray, centroid: np.ndarray | None = None,

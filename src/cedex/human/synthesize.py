@@ -26,7 +26,7 @@ from ..closed_config import closed_dataclass
 from ..contact.definition import ContactDefinition, contact_from_hand_points
 from ..errors import InputError
 from ..hands.model import HandModel
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..io.human_contacts import HumanContacts, write_human_contacts
 from ..optimize.config import OptimizeConfig
 from ..optimize.init import initial_poses
@@ -124,7 +124,7 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     """Synthesise, test and convert human grasps of one object (an :class:`ObjectRecord`)."""
     from ..sim.hand_urdf import export_sim_urdfs
     from ..sim.parallel import simulate_grasps
-    from ..sim.penetration import initial_penetration
+    from ..sim.penetration import initial_penetration, too_deep
     from ..sim.robustness import sim_settings
     from ..sim.world import HandAsset
 
@@ -165,11 +165,10 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     rot = run.rot[sel].cpu().double()
     q = run.q[sel].cpu().double().numpy()
     quat = matrix_to_quat_wxyz(rot).numpy()
-    G = len(types)
     sim_cfg = sim_settings(config.sim)[0]  # no robustness labels for human-like grasps
     # the physics test of the reference profile only: the strict one decides nothing here
     pen = initial_penetration(model, sdf, pos, quat, q)
-    skip = pen > sim_cfg.max_penetration if sim_cfg.max_penetration is not None else np.zeros(G, dtype=bool)
+    skip = too_deep(pen, sim_cfg.max_penetration)
     with tempfile.TemporaryDirectory(prefix="cedex-human-") as tmp:
         hand = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp, model.name, split=True), sim_cfg)
         ref = simulate_grasps(hand, record, pos, quat, q, sim_cfg, workers=config.workers, skip=skip,

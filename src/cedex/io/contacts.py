@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 
 from ..errors import InputError
-from ..hands.parts import HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from .h5 import open_for_write, read_attr, write_attrs, write_dataset
 from .h5read import check_key, check_range, open_h5, read_array, text_attr
 

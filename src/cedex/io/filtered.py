@@ -53,6 +53,11 @@ from .h5 import create_group, open_for_write, read_attr, write_attrs, write_data
 from .h5read import check_finite, open_h5, read_array
 
 FILTERED_DATASETS = ("success", "success_strict", "displacement_m", "q_after_close", "penetration_m", "failure_reason")
+DEFAULT_DIRECTIONS = ("+x", "-x", "+y", "-y", "+z", "-z")
+#: the optional results a filtered file may have, by name, and the dataset that marks each
+FEATURES = {"mujoco": "mujoco/success", "robustness": "robustness", "dexgraspbench": "dexgraspbench/success"}
+#: groups kept whole in ``extras`` as ``{group}/{name}``
+EXTRA_GROUPS = ("strict", "trajectory", "mujoco", "pybullet", "dexgraspbench")
 
 
 @dataclass
@@ -75,7 +80,25 @@ class FilteredFile:
 
     @property
     def directions(self) -> list[str]:
-        return list(self.attrs.get("directions", []))
+        """The force phases, in the order of ``displacement_m``'s columns."""
+        d = self.attrs.get("directions")
+        if d is None:
+            return list(DEFAULT_DIRECTIONS[: self.displacement_m.shape[1]])
+        return [str(x) for x in (d if isinstance(d, list) else [d])]
+
+    @property
+    def features(self) -> list[str]:
+        """The optional results (:data:`FEATURES`) this file has."""
+        return [n for n, ds in FEATURES.items() if ds in self.extras]
+
+    def group(self, name: str) -> dict:
+        """One of the file's groups as ``{dataset: array}`` (with ``@attr`` entries for the grasps file's groups):
+        ``aligned``, ``init``, ``history``, ``quality`` from the grasps part, ``strict``, ``trajectory``, ...
+        from the test's; ``{}`` where the file has none."""
+        if name in self.grasps.groups:
+            return dict(self.grasps.groups[name])
+        prefix = f"{name}/"
+        return {k[len(prefix):]: v for k, v in self.extras.items() if k.startswith(prefix)}
 
 
 def engine_flags(success: np.ndarray, success_strict: np.ndarray, extras: dict) -> dict[str, np.ndarray] | None:
@@ -138,6 +161,28 @@ def write_filtered(path: str | Path, grasps_path: str | Path, *, success: np.nda
     return Path(path)
 
 
+def filtered_header(path: str | Path) -> dict:
+    """Cheap facts of a filtered file (no array read): ``G``, ``K``, ``directions``, ``energy_terms``,
+    ``joint_names`` (None where missing), ``features`` (its optional results, :data:`FEATURES`)."""
+    path = Path(path)
+    with open_h5(path, "filtered") as f:
+        for name in ("success", "displacement_m"):
+            if name not in f:
+                raise InputError(path, name, "a dataset (the filtered file contract)", "missing")
+        shape = f["displacement_m"].shape
+        if len(shape) != 2:
+            raise InputError(path, "displacement_m", "shape (G, K)", shape)
+        dirs = read_attr(f, "directions") if "directions" in f.attrs else list(DEFAULT_DIRECTIONS[: shape[1]])
+        return {
+            "G": int(f["success"].shape[0]),
+            "K": int(shape[1]),
+            "directions": [str(d) for d in (dirs if isinstance(dirs, list) else [dirs])],
+            "energy_terms": sorted(f["energy_terms"].keys()) if "energy_terms" in f else [],
+            "joint_names": [str(j) for j in read_attr(f, "joint_names")] if "joint_names" in f.attrs else None,
+            "features": [n for n, ds in FEATURES.items() if ds in f],
+        }
+
+
 def read_filtered(path: str | Path, keys: GraspKeys | None = None) -> FilteredFile:
     """Read a filtered file, checking the contract's datasets, shapes and values, and ``keys`` (the hand
     and object it must belong to). Displacements after a failed phase are NaN; every other value is finite."""
@@ -159,7 +204,7 @@ def read_filtered(path: str | Path, keys: GraspKeys | None = None) -> FilteredFi
         for name in ("close_displacement_m", "contacts_after_close", "touched", "robustness"):
             if name in f:
                 extras[name] = np.asarray(f[name])
-        for group in ("strict", "trajectory", "mujoco", "pybullet", "dexgraspbench"):
+        for group in EXTRA_GROUPS:
             if group in f:
                 for k, v in f[group].items():
                     extras[f"{group}/{k}"] = np.asarray(v)

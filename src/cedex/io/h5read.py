@@ -88,3 +88,22 @@ def check_key(path: Path, name: str, got: str | None, want: str | None, given: s
     """The file's key ``name`` (object id, hand) equals the caller's, e.g. the object file's id."""
     if want is not None and got is not None and got != want:
         raise InputError(path, name, f"'{want}' ({given})", f"'{got}': a file of another {name.split('_')[0]}")
+
+
+def read_root(path: str | Path, what: str, datasets: tuple[str, ...] = ()) -> tuple[dict, dict[str, np.ndarray]]:
+    """(root attributes, ``{name: array}`` of ``datasets``) of stage file ``path``: a cheap read of a
+    file's facts without its reader's full load (the export's attribute passes)."""
+    path = Path(path)
+    with open_h5(path, what) as f:
+        attrs = {k: read_attr(f, k) for k in f.attrs}
+        arrays = {n: read_array(path, f, n, "fiubSUO") for n in datasets}
+    return attrs, arrays
+
+
+def dataset_shape(path: str | Path, what: str, name: str) -> tuple[int, ...]:
+    """The shape of dataset ``name`` of stage file ``path``, without reading it."""
+    path = Path(path)
+    with open_h5(path, what) as f:
+        if name not in f or not isinstance(f[name], h5py.Dataset):
+            raise InputError(path, name, "a dataset", "missing")
+        return tuple(f[name].shape)

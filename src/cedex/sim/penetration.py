@@ -39,6 +39,13 @@ def initial_penetration(model, sdf, wrist_pos: np.ndarray, wrist_quat_wxyz: np.n
     return out
 
 
+def too_deep(penetration_m: np.ndarray, max_penetration: float | None) -> np.ndarray:
+    """(G,) bool: grasps that start deeper in the object than ``max_penetration`` m (``sim.max_penetration``),
+    which the physics test fails without simulating them; none where the limit is None."""
+    pen = np.asarray(penetration_m)
+    return pen > max_penetration if max_penetration is not None else np.zeros(pen.shape, dtype=bool)
+
+
 @torch.no_grad()
 def touched_points(model, points: np.ndarray, wrist_pos: np.ndarray, wrist_quat_wxyz: np.ndarray, q: np.ndarray,
                    distance: float, chunk: int = 16) -> np.ndarray:

@@ -28,7 +28,7 @@ from .dexgraspbench import BenchResults, DexGraspBenchConfig, simulate_dexgraspb
 from .dexgraspbench import failure_reasons as bench_reasons
 from .hand_urdf import export_sim_urdfs
 from .parallel import ProfileResults, simulate_grasps
-from .penetration import initial_penetration, touched_points
+from .penetration import initial_penetration, too_deep, touched_points
 from .protocol import SimConfig
 from .robustness import RobustnessConfig, grasp_robustness
 from .six_direction import failure_reasons
@@ -77,7 +77,7 @@ def filter_grasps(model, record, grasps: GraspFile, config: SimConfig, urdf, wor
     sdf = record.sdf(model.tensor_args)
     pen = initial_penetration(model, sdf, grasps.wrist_pos, quat, grasps.q)
     touched = touched_points(model, record.points, grasps.wrist_pos, quat, grasps.q, config.contact_distance)
-    skip = pen > config.max_penetration if config.max_penetration is not None else np.zeros(len(pen), dtype=bool)
+    skip = too_deep(pen, config.max_penetration)
     hand = HandAsset.from_model(model, urdf, config)
     profiles = simulate_grasps(hand, record, grasps.wrist_pos, quat, grasps.q, config,
                                workers=workers, skip=skip, progress=progress, desc=desc, trajectory=trajectory)
