@@ -39,7 +39,7 @@ def opposing_patches(points, half: float):
     benchmarks' contact map on object points (N, 3) -> (points (N, 3), contact (N,), part (N, 16))."""
     import torch
 
-    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.human_parts import HUMAN_PARTS
 
     pts = torch.as_tensor(points, dtype=torch.float64)
     r = torch.linalg.norm(pts[:, 1:], dim=1)
@@ -57,6 +57,10 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
     torch.set_num_threads(threads)
     from cedex.align import align_contacts, spec_mapping
     from cedex.hands.model import HandModel
+<<<<<<< HEAD
+=======
+    from cedex.human_parts import HUMAN_PARTS
+>>>>>>> issue12b
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig
     from cedex.optimize.optimizer import optimize_grasps

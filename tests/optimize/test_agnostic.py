@@ -220,7 +220,7 @@ def test_grasps_file_records_the_settings_and_the_selection_rule(tmp_path):
     the same bytes."""
     import json
 
-    from cedex.hands.parts import HUMAN_PARTS
+    from cedex.human_parts import HUMAN_PARTS
     from cedex.io.contacts import ContactMaps, write_contacts
     from cedex.io.grasps import read_grasps
     from cedex.objects.prepare import IngestConfig, prepare_object
