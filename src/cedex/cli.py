@@ -9,7 +9,7 @@ import sys
 from .errors import CedexError
 
 _GROUPS = ("cedex.hands.cli", "cedex.objects.cli", "cedex.optimize.cli", "cedex.dataset.cli", "cedex.audit.cli",
-           "cedex.sim.cli", "cedex.stats.cli", "cedex.contact.cli", "cedex.human.cli", "cedex.paper.cli",
+           "cedex.sim.cli", "cedex.stats.cli", "cedex.contact.cli", "cedex.human.cli",
            "cedex.settings_cli")
 
 

@@ -88,39 +88,18 @@ wildcard_constraints:
 
 
 # ---------------------------------------------------------------------------- paths
-def object_file(o):
-    return f"{RESULTS}/objects/{o}.h5"
+# The one results layout (cedex.layout), shared with the Python code (dataset build, paper tables).
+from cedex.layout import ResultsLayout, job_name
 
-
-def contact_file(o):
-    return f"{RESULTS}/contacts/{o}.h5"
-
-
-def grasps_file(hand, o):
-    return f"{RESULTS}/grasps/{hand}/{o}.h5"
-
-
-def human_contact_file(o):
-    return f"{RESULTS}/human_contacts/{o}.h5"
-
-
-def human_report_file(o):
-    return f"{RESULTS}/human_contacts/{o}.json"
-
-
-def filtered_file(hand, o):
-    return f"{RESULTS}/filtered/{hand}/{o}.h5"
-
-
-def shard_cache(job):
-    """Where a shard job keeps its finished objects when another object fails (cedex.shard_cache):
-    the rerun restores them instead of computing them again."""
-    return f"{RESULTS}/.shard_cache/{job}"
-
-
-def stage_config(stage):
-    """The settings file a stage's CLI reads (written by rule stage_config from the config)."""
-    return f"{RESULTS}/config/{stage}.yaml"
+LAYOUT = ResultsLayout(RESULTS)
+object_file = LAYOUT.object_file
+contact_file = LAYOUT.contact_file
+grasps_file = LAYOUT.grasps_file  # (hand, object, setting=None)
+filtered_file = LAYOUT.filtered_file  # (hand, object, setting=None)
+human_contact_file = LAYOUT.human_contact_file
+human_report_file = LAYOUT.human_report_file
+shard_cache = LAYOUT.shard_cache  # (job): a shard job's finished objects, restored by its rerun
+stage_config = LAYOUT.stage_config  # (stage, setting=None): the settings file a stage's CLI reads
 
 
 def object_files():
@@ -311,7 +290,7 @@ AUDIT_TRAJECTORY = bool(AUDIT.get("trajectory", True))
 
 
 def audit_files():
-    return [f"{RESULTS}/audit/{h}/{o}.rrd" for h, o in AUDIT_PAIRS]
+    return [LAYOUT.audit_file(h, o) for h, o in AUDIT_PAIRS]
 
 
 def trajectory_objects(hand, objects):
@@ -354,24 +333,39 @@ def _card_flags():
     return " ".join(flags)
 
 
-# The paper's tables (workflow/rules/paper.smk)
-_PAPER = config.get("paper") or {}
-PAPER_CONFIG = _PAPER.get("config", "config/paper.yaml")
-PAPER_OUT = f"{RESULTS}/paper"
-PAPER_JOBS = int(_PAPER.get("jobs", 2))
+# ---------------------------------------------------------------------------- the paper's tables
+# Settings of the tables (cedex.paper.config, config key `paper:`): each setting's optimize and
+# filter jobs are the rules of optimize.smk / filter.smk under results/paper/{setting}/, on the
+# tables' objects cut into shards as the run's are (workflow/rules/paper.smk).
+from cedex.paper.config import paper_plan
+
+try:
+    PAPER = paper_plan(config, {o: e.split for o, e in OBJECTS.items()}, CONFIG_FILES)
+except CedexError as e:
+    raise WorkflowError(f"Error validating config file: {e}") from None
+PAPER_SHARDS = _shards(list(PAPER.objects), SHARD_SIZE)
+# the optimize and filter rules' job sets: (setting, hands, shards); None is the default run
+JOB_SETS = [(None, HANDS, SHARDS), *((s, PAPER.hands_of(s), PAPER_SHARDS) for s in PAPER.settings)]
 
 
-def paper_flags():
-    """`cedex bench` flags from the workflow's seed and device and the optional `paper:` section."""
-    flags = []
-    if "seed" in config:
-        flags.append(f"--set seed={int(config['seed'])}")
-    if config.get("device"):
-        flags.append(f"--set device={config['device']}")
-    for key, opt in (("objects", "--objects"), ("hands", "--hands"), ("ablation_hands", "--ablation-hands")):
-        if _PAPER.get(key):
-            values = " ".join(shlex.quote(str(x)) for x in _PAPER[key])
-            flags.append(f"{opt} {values}")
-    for item in _PAPER.get("set", []):
-        flags.append(f"--set {shlex.quote(str(item))}")
-    return " ".join(flags)
+def paper_filtered_files():
+    return [filtered_file(h, o, s) for s in PAPER.settings for h in PAPER.hands_of(s) for o in PAPER.objects]
+
+
+def paper_tables_spec():
+    """What rule paper_tables aggregates (cedex.paper.tables.TablesSpec; the paths follow from the layout)."""
+    return {
+        "results": RESULTS,
+        "settings": list(PAPER.settings),
+        "hands": list(PAPER.hands),
+        "ablation_hands": list(PAPER.ablation_hands),
+        "objects": list(PAPER.objects),
+        "shards": PAPER_SHARDS,
+        "timing_hands": list(PAPER.timing_hands),
+        "timing_setting": PAPER.timing_setting(),
+        "split": PAPER.split,
+        "object_list": str(OBJECT_LIST),
+        "seed": SEED,
+        "config_files": [str(f) for f in CONFIG_FILES],
+        "contact": {"checkpoint": str(_checkpoint_path()), "maps": CONTACT_MAPS},
+    }

@@ -1,58 +1,81 @@
-# The paper's tables (docs/paper_tables.md): `snakemake --cores N paper_tables`.
-# Included by the Snakefile (after common.smk); not part of `all`.
-# Uses PAPER_CONFIG, PAPER_OUT and paper_flags() from common.smk. Optional config key `paper:` (all entries optional):
+# The paper's tables (docs/paper_tables.md): `snakemake --cores N paper_tables`; not part of `all`.
+# Every setting of config `paper.settings` (cedex.paper.config.SETTINGS) runs the optimize and
+# filter rules of optimize.smk / filter.smk (JOB_SETS, common.smk) on the tables' objects under
+# results/paper/{setting}/, on the run's object files and contact maps (shared by every setting).
+# A setting's optimiser settings are its own file, results/paper/{setting}/config/optimize.yaml:
+# changing one setting's overrides (config paper.overrides.{setting}) rewrites that file only, and
+# Snakemake reruns that setting's jobs only. Optional config section (all keys optional):
 #   paper:
-#     config: config/paper.yaml      # the bench settings
-#     objects: [cube_s, pb_mug]      # object ids instead of the paper config's split
-#     hands: [barrett, allegro]      # hands instead of the paper config's
-#     ablation_hands: [allegro]      # hands of Tables III and IV
-#     jobs: 2                        # units at once (the rule's threads; capped by --cores)
-#     set: ["contact.k=4"]           # more `cedex bench --set KEY=VALUE` overrides
-# The workflow's `seed` and `device` are passed on, so the tables use the run's global seed.
-#
-# Two rules: paper_runs does the work (optimise + physics test per setting x hand x object,
-# resumable unit by unit: a rerun after a failure or a kill redoes only what is missing) and
-# writes units.json; paper_tables (local) aggregates the finished units into the tables.
+#     split: test                    # the tables' objects: a split of the object list (or objects: [ids])
+#     ablation_hands: [barrett, allegro, shadow]   # hands of Tables III and IV (default: every hand)
+#     settings: [default, paper, agnostic, physics_none, physics_spf, physics_spf_erf]
+#     overrides: {agnostic: {iterations: 300}}     # optimize keys over a setting's own
+#     timing: {enabled: true, grasps: 64, threads: 1, hands: [allegro]}
 
-rule paper_runs:
-    input:
-        config=PAPER_CONFIG,
+
+rule paper_stage_config:
+    """results/paper/{setting}/config/optimize.yaml: the run's optimize section with the setting's
+    overrides (rewritten, and the setting's jobs rerun, only when they change)."""
     output:
-        manifest=f"{PAPER_OUT}/units.json",
+        stage_config("optimize", "{setting}"),
     log:
-        f"{LOGS}/paper/runs.log",
+        LAYOUT.log_file("stage_config", "optimize", setting="{setting}"),
     benchmark:
-        f"{BENCHMARKS}/paper/runs.tsv"
+        LAYOUT.benchmark_file("stage_config", "optimize", setting="{setting}")
+    wildcard_constraints:
+        setting="|".join(PAPER.settings),
     params:
-        out=lambda wildcards, output: os.path.dirname(output[0]),
-        flags=paper_flags(),
-    threads: PAPER_JOBS
-    resources:
-        mem_mb=lambda wildcards, threads: 2500 * threads,
-    conda:
-        "../envs/cedex.yaml"
-    shell:
-        "cedex bench --config {input.config} --out {params.out} --jobs {threads} --threads 1 "
-        "--no-tables --no-progress {params.flags} > {log} 2>&1"
-
-
-rule paper_tables:
-    input:
-        config=PAPER_CONFIG,
-        manifest=f"{PAPER_OUT}/units.json",
-    output:
-        md=f"{PAPER_OUT}/tables.md",
-        json=f"{PAPER_OUT}/tables.json",
-        plots=[f"{PAPER_OUT}/plots/success_by_setting.png", f"{PAPER_OUT}/plots/ablations.png"],
-    log:
-        f"{LOGS}/paper/tables.log",
-    benchmark:
-        f"{BENCHMARKS}/paper/tables.tsv"
-    params:
-        out=lambda wildcards, output: os.path.dirname(output[0]),
-        flags=paper_flags(),
+        settings=lambda wildcards: PAPER.optimize_settings(config, wildcards.setting),
     localrule: True
     conda:
         "../envs/cedex.yaml"
+    script:
+        "../scripts/stage_config.py"
+
+
+rule paper_timing:
+    """The timed optimisation of 64 grasps of one hand (cedex.paper.timing): the job holds every
+    core of the run, so no other job runs beside the measurement."""
+    input:
+        spec=hand_spec_input,
+        settings=stage_config("optimize", PAPER.timing_setting()),
+        object=object_file(PAPER.objects[0]),
+        contacts=contact_file(PAPER.objects[0]),
+    output:
+        LAYOUT.timing_file("{hand}"),
+    log:
+        LAYOUT.log_file("paper_timing", "{hand}"),
+    params:
+        hand=lambda wildcards: hand_arg(wildcards.hand),
+        grasps=PAPER.timing_grasps,
+        torch_threads=PAPER.timing_threads,
+    threads: workflow.cores
+    resources:
+        **stage_resources("optimize", mem_mb=4000, runtime=30),
+    conda:
+        "../envs/cedex.yaml"
     shell:
-        "cedex bench --config {input.config} --out {params.out} --tables-only {params.flags} > {log} 2>&1"
+        "OMP_NUM_THREADS={params.torch_threads} MKL_NUM_THREADS={params.torch_threads} python -m cedex.paper.timing "
+        "--hand {params.hand} --object {input.object} --contacts {input.contacts} --config {input.settings} "
+        "--grasps {params.grasps} --threads {params.torch_threads} > {output} 2> {log}"
+
+
+rule paper_tables:
+    """Tables I, III, IV and the timing table from every setting's filtered files (cedex.paper.tables)."""
+    input:
+        settings=[stage_config("optimize", s) for s in PAPER.settings],
+        filtered=paper_filtered_files(),
+        timing=[LAYOUT.timing_file(h) for h in PAPER.timing_hands],
+    output:
+        **LAYOUT.tables_files(),
+    log:
+        LAYOUT.log_file("paper_tables", "tables"),
+    benchmark:
+        LAYOUT.benchmark_file("paper_tables", "tables")
+    params:
+        spec=lambda wildcards: paper_tables_spec(),
+    localrule: True
+    conda:
+        "../envs/cedex.yaml"
+    script:
+        "../scripts/paper_tables.py"

@@ -375,11 +375,30 @@ properties:
 
   paper:
     type: object
-    description: the paper tables' settings (workflow/rules/paper.smk; checked by `cedex bench`)
+    additionalProperties: false
+    description: >-
+      the paper's tables (workflow/rules/paper.smk, docs/paper_tables.md): which objects, hands and
+      settings `snakemake paper_tables` runs; each setting is the run's optimize section with the
+      setting's overrides (cedex.paper.config.SETTINGS, then paper.overrides.{setting})
     properties:
-      config: {type: string}
-      objects: {type: array, items: {type: string}}
-      hands: {type: array, items: {type: string}}
-      ablation_hands: {type: array, items: {type: string}}
-      jobs: {$ref: "#/$defs/posint"}
-      set: {type: array, items: {type: string}}
+      split: {enum: [test, train, all], default: test, description: "the tables' objects: a split of the object list"}
+      objects: {type: array, items: {type: string}, minItems: 1, description: object ids instead of the split}
+      ablation_hands: {type: array, items: {type: string}, minItems: 1, description: "hands of Tables III and IV (default: every hand)"}
+      settings:
+        type: array
+        minItems: 1
+        items: {enum: [default, paper, agnostic, physics_none, physics_spf, physics_spf_erf]}
+        description: "the settings run (default: all); Table I needs paper and default"
+      overrides:
+        type: object
+        propertyNames: {enum: [default, paper, agnostic, physics_none, physics_spf, physics_spf_erf]}
+        additionalProperties: {type: object}
+        description: "setting -> optimize keys over the setting's own (checked as the optimize section)"
+      timing:
+        type: object
+        additionalProperties: false
+        properties:
+          enabled: {type: boolean, default: true}
+          grasps: {$ref: "#/$defs/posint", default: 64, description: initial poses of the timed optimisation}
+          threads: {$ref: "#/$defs/posint", default: 1, description: "torch threads it runs on (the job reserves every core)"}
+          hands: {type: array, items: {type: string}, minItems: 1, description: "default: every hand"}

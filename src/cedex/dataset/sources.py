@@ -13,6 +13,7 @@ from pathlib import Path
 from typing import Sequence
 
 from ..errors import InputError
+from ..layout import ResultsLayout
 from .columns import RESERVED_CONFIGS
 from .layout import SPLITS
 
@@ -26,28 +27,32 @@ class ObjectRow:
 
 @dataclass(frozen=True)
 class ResultsTree:
-    """Paths inside a results folder (docs/design.md's stage outputs)."""
+    """Paths inside a results folder (the shared layout, :mod:`cedex.layout`), as ``Path`` objects."""
 
     root: Path
 
+    @property
+    def _layout(self) -> ResultsLayout:
+        return ResultsLayout(Path(self.root).as_posix())
+
     def object_file(self, object_id: str) -> Path:
-        return self.root / "objects" / f"{object_id}.h5"
+        return Path(self._layout.object_file(object_id))
 
     def contact_file(self, object_id: str) -> Path:
-        return self.root / "contacts" / f"{object_id}.h5"
+        return Path(self._layout.contact_file(object_id))
 
     def grasps_file(self, hand: str, object_id: str) -> Path:
-        return self.root / "grasps" / hand / f"{object_id}.h5"
+        return Path(self._layout.grasps_file(hand, object_id))
 
     def filtered_file(self, hand: str, object_id: str) -> Path:
-        return self.root / "filtered" / hand / f"{object_id}.h5"
+        return Path(self._layout.filtered_file(hand, object_id))
 
     @property
     def stats_dir(self) -> Path:
-        return self.root / "stats"
+        return Path(self._layout.stats_dir())
 
     def audit_file(self, hand: str, object_id: str) -> Path:
-        return self.root / "audit" / hand / f"{object_id}.rrd"
+        return Path(self._layout.audit_file(hand, object_id))
 
     def hands(self) -> list[str]:
         """Hands that have a ``filtered/{hand}/`` folder, sorted."""

@@ -1,8 +1,8 @@
-"""The paper's tables, reproduced with this project's simulator: ``cedex bench``.
+"""The paper's tables, reproduced with this project's simulator: ``snakemake paper_tables``.
 
-:mod:`.config` reads ``config/paper.yaml``; :mod:`.units` cuts the evaluation into
-resumable units (objects, contact maps, optimise + physics test per setting x hand
-x object, timed optimisations); :mod:`.runner` runs the unfinished ones;
-:mod:`.tables` aggregates them into ``tables.json`` / ``tables.md``, beside the
-published numbers of :mod:`.published`; :mod:`.plots` draws them.
+:mod:`.config` reads the run config's ``paper:`` section into the settings, hands and objects
+the workflow's rules run (workflow/rules/paper.smk; paths from :mod:`cedex.layout`);
+:mod:`.timing` is the timed optimisation; :mod:`.tables` aggregates the settings' filtered
+files into ``tables.json`` beside the published numbers of :mod:`.published`;
+:mod:`.markdown` writes ``tables.md`` and :mod:`.plots` draws the plots.
 """

@@ -14,7 +14,7 @@ import numpy as np
 
 from ..io.atomic import atomic_path
 from . import published as P
-from .tables import SETTING_LABELS, TABLE3_LABELS, TABLE4_LABELS, hand_label
+from .config import SETTING_LABELS, SETTINGS, TABLE3_LABELS, TABLE4_LABELS, hand_label
 
 
 def _plt():
@@ -36,8 +36,8 @@ def _save(fig, path: Path) -> Path:
 def plot_success_by_setting(doc: dict, path: Path) -> Path:
     plt = _plt()
     by = doc["by_setting"]
-    settings = [s for s in ("main", "agnostic", "physics_none", "physics_spf", "physics_spf_erf") if s in by]
-    hands = list(doc["config"]["hands"])
+    settings = [s for s in SETTINGS if s in by]
+    hands = list(doc["table1"]["hands"])
     x = np.arange(len(hands))
     w = 0.8 / max(1, len(settings))
     fig, ax = plt.subplots(figsize=(max(6.5, 1.5 * len(hands) + 3), 4.0))
@@ -89,7 +89,7 @@ def plot_ablations(doc: dict, path: Path) -> Path:
     return out
 
 
-def write_plots(doc: dict, outdir: str | Path) -> list[Path]:
-    outdir = Path(outdir)
-    return [plot_success_by_setting(doc, outdir / "success_by_setting.png"),
-            plot_ablations(doc, outdir / "ablations.png")]
+def write_plots(doc: dict, paths: dict[str, str]) -> list[Path]:
+    """The plots at ``paths`` (name -> file: success_by_setting, ablations; cedex.layout.TABLE_PLOTS)."""
+    return [plot_success_by_setting(doc, Path(paths["success_by_setting"])),
+            plot_ablations(doc, Path(paths["ablations"]))]

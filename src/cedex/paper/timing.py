@@ -1,9 +1,10 @@
 """The timed optimisation of the paper's speed table: 64 grasps of one hand on one object.
 
-One contact map (the object's first), aligned as in the main setting, times
-``n_init`` initial poses, the main setting's iterations; a short warm-up run
-first (allocator, first kernels). Run as ``python -m cedex.paper.timing`` (the
-harness does, one fresh process per hand) so the peak memory is that hand's:
+One contact map (the object's first), aligned as in the timed setting (``paper``), times
+``--grasps`` initial poses, that setting's iterations; a short warm-up run first
+(allocator, first kernels). The workflow's rule ``paper_timing`` runs
+``python -m cedex.paper.timing`` once per hand, in a job that holds every core of
+the run (nothing else runs beside it), a fresh process so the peak memory is that hand's:
 on CUDA the peak of ``torch.cuda.max_memory_allocated``, on the CPU the peak
 resident set of the process (VmHWM, interpreter and torch included;
 ``rss_before_mib`` is the process before the timed run, for the increase).
@@ -34,6 +35,19 @@ def _status_mib(field: str) -> float:
     return float(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss) / 1024 if field == "VmHWM" else float("nan")
 
 
+def device_name(device: str) -> str:
+    """A readable name of the torch device ``device`` (cpu, cuda, cuda:N, auto)."""
+    import torch
+
+    from .tables import cpu_name
+
+    if device == "auto":
+        device = "cuda" if torch.cuda.is_available() else "cpu"
+    if device.startswith("cuda") and torch.cuda.is_available():
+        return f"{torch.cuda.get_device_name(torch.device(device))} ({device})"
+    return f"{cpu_name()} (cpu)"
+
+
 def timed_optimization(hand: str, object_path: str, contacts_path: str, config, threads: int = 1) -> dict:
     import torch
 
@@ -44,7 +58,6 @@ def timed_optimization(hand: str, object_path: str, contacts_path: str, config, 
     from ..optimize.optimizer import optimize_grasps
     from ..optimize.run import aligned_maps
     from ..tensor_args import TensorArgs
-    from .units import device_name
 
     ta = TensorArgs.from_config(config.device, config.dtype)
     model = HandModel.load(hand, ta)
@@ -97,15 +110,18 @@ def timed_optimization(hand: str, object_path: str, contacts_path: str, config, 
 
 def main(argv=None) -> int:
     from ..optimize.config import OptimizeConfig
+    from ..settings import stage_settings
 
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--hand", required=True)
     ap.add_argument("--object", required=True)
     ap.add_argument("--contacts", required=True)
-    ap.add_argument("--config-json", required=True, help="the OptimizeConfig as JSON")
+    ap.add_argument("--config", required=True, help="the setting's optimize settings (YAML, 'optimize:' mapping)")
+    ap.add_argument("--grasps", type=int, default=64, help="initial poses timed (default 64)")
     ap.add_argument("--threads", type=int, default=1)
     a = ap.parse_args(argv)
-    cfg = OptimizeConfig.from_dict(json.loads(a.config_json))
+    cfg = OptimizeConfig.from_dict(stage_settings("optimize", a.config), a.config)
+    cfg = cfg.with_(n_init=a.grasps, top_k=min(cfg.top_k, a.grasps))
     print(json.dumps(timed_optimization(a.hand, a.object, a.contacts, cfg, a.threads)))
     return 0
 
