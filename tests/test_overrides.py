@@ -65,15 +65,6 @@ def test_an_empty_yaml_section_takes_keys():
     assert data == {"sim": {"solver_iterations": 5}}
 
 
-def test_paper_config_takes_the_same_overrides():
-    from cedex.paper.config import load_config
-
-    cfg = load_config(None, ["paper.optimize.n_init=8", "contact.k=2"])
-    assert cfg.optimize["n_init"] == 8 and cfg.contact.k == 2
-    with pytest.raises(InputError, match=r"field '--set': expected KEY=VALUE"):
-        load_config(None, ["contact.k"])
-
-
 def test_cross_field_error_names_the_config_file(tmp_path):
     """A check across fields (top_k <= n_init) runs in the dataclass, after the file is read: its
     error still names the file that set the fields."""

@@ -1,55 +1,81 @@
-"""config/paper.yaml: defaults, overrides, and errors that name the file and the field."""
+"""The config's `paper:` section: the settings, hands and objects of the tables, each setting's
+optimiser settings, and errors that name the file and the field."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import pytest
+import yaml
 
-from cedex.cli import main
 from cedex.errors import InputError
-from cedex.paper.config import load_config
+from cedex.paper.config import SETTINGS, paper_plan
 
 REPO = Path(__file__).resolve().parents[2]
+SPLITS = {"cube_s": "test", "sphere_s": "test", "cube_m": "train"}
 
 
-def test_shipped_config_loads():
-    cfg = load_config(REPO / "config" / "paper.yaml")
-    assert cfg.hands == ("barrett", "allegro", "shadow", "robotiq3f", "leap")
-    assert cfg.ablation_hands == cfg.hands and cfg.split == "test"
-    assert cfg.settings() == ["main", "agnostic", "physics_none", "physics_spf", "physics_spf_erf"]
-    assert cfg.optimize_config("agnostic").alignment == "agnostic"
-    assert cfg.optimize_config("physics_spf").physics_losses == "spf"
-    assert cfg.hash() == load_config(REPO / "config" / "paper.yaml").hash()
-    over = load_config(REPO / "config" / "paper.yaml", ["optimize.n_init=8", "ablations.hands=[allegro]"])
-    assert over.optimize_config("main").n_init == 8 and over.ablation_hands == ("allegro",)
-    assert over.hash() != cfg.hash()
+def _config(**paper):
+    return {"seed": 3, "device": "cpu", "hands": ["barrett", "allegro"], "optimize": {"n_init": 4, "top_k": 2},
+            "paper": paper}
 
 
-@pytest.mark.parametrize("text, field", [
-    ("paper:\n  ablations:\n    hand: [allegro]\n", "paper.ablations.hand"),
-    ("paper:\n  optimize:\n    n_iters: 3\n", "paper.optimize.n_iters"),
-    ("paper:\n  optimize:\n    alignment: agnostic\n", "paper.optimize.alignment"),
-    ("paper:\n  sim:\n    frictoin: 2\n", "paper.sim.frictoin"),
-    ("paper:\n  contact:\n    k: two\n", "paper.contact.k"),
-    ("paper:\n  hands: [allegro]\n  ablations:\n    hands: [shadow]\n", "paper.ablations.hands"),
-    ("paper:\n  split: val\n", "paper.split"),
-    ("paper:\n  tables: [I]\n", "paper.tables"),
-    ("paper:\n  seed: 0\nextra: 1\n", "extra"),
+def test_defaults_every_setting_on_the_test_split():
+    plan = paper_plan(_config(), SPLITS)
+    assert plan.settings == tuple(SETTINGS) and plan.objects == ("cube_s", "sphere_s") and plan.split == "test"
+    assert plan.hands_of("agnostic") == plan.hands_of("paper") == ("barrett", "allegro")
+    assert plan.timing_hands == ("barrett", "allegro") and plan.timing_setting() == "paper"
+
+
+def test_each_setting_is_the_run_optimize_section_with_its_overrides():
+    cfg = _config(ablation_hands=["allegro"], overrides={"agnostic": {"iterations": 7}})
+    plan = paper_plan(cfg, SPLITS)
+    assert plan.hands_of("default") == ("barrett", "allegro") and plan.hands_of("physics_spf") == ("allegro",)
+    opt = {s: plan.optimize_settings(cfg, s)["optimize"] for s in plan.settings}
+    assert opt["default"] == {"n_init": 4, "top_k": 2, "seed": 3, "device": "cpu"}  # the run's, as `all` writes it
+    assert opt["paper"] == {**opt["default"], "alignment": "aligned", "physics_losses": "all", "selection": "energy"}
+    assert opt["agnostic"] == {**opt["default"], "alignment": "agnostic", "physics_losses": "all",
+                               "selection": "energy", "iterations": 7}
+    assert opt["physics_none"]["physics_losses"] == "none" and opt["physics_none"]["selection"] == "energy"
+    # changing one setting's overrides changes that setting's settings file only
+    cfg2 = _config(ablation_hands=["allegro"], overrides={"agnostic": {"iterations": 9}})
+    opt2 = {s: paper_plan(cfg2, SPLITS).optimize_settings(cfg2, s)["optimize"] for s in plan.settings}
+    assert [s for s in plan.settings if opt[s] != opt2[s]] == ["agnostic"]
+
+
+def test_objects_by_id_and_subsets():
+    plan = paper_plan(_config(objects=["cube_m"], settings=["paper", "agnostic"], timing={"enabled": False}), SPLITS)
+    assert plan.objects == ("cube_m",) and plan.split is None and plan.settings == ("paper", "agnostic")
+    assert plan.timing_hands == ()
+
+
+@pytest.mark.parametrize("paper, field, expected", [
+    ({"objects": ["mug"]}, "paper.objects", "object ids of the list"),
+    ({"ablation_hands": ["shadow"]}, "paper.ablation_hands", "hands of config 'hands'"),
+    ({"timing": {"hands": ["leap"]}}, "paper.timing.hands", "hands of config 'hands'"),
+    ({"split": "train", "objects": None}, None, None),
+    ({"overrides": {"agnostic": {"top_k": 9}}}, "paper.overrides.agnostic.top_k", "at most n_init (4)"),
+    ({"overrides": {"paper": {"colour": 1}}}, "paper.overrides.paper.colour", "one of the keys"),
 ])
-def test_bad_key_names_file_and_field(tmp_path, text, field, capsys):
-    p = tmp_path / "bad_paper.yaml"
-    p.write_text(text)
-    with pytest.raises(InputError) as e:
-        load_config(p)
-    assert str(p) in str(e.value) and f"field '{field}'" in str(e.value)
-    # and through the command line: exit 1, the message on stderr
-    assert main(["bench", "--config", str(p), "--out", str(tmp_path / "o"), "--dry-run"]) == 1
-    err = capsys.readouterr().err
-    assert str(p) in err and field in err
+def test_errors_name_the_file_and_field(tmp_path, paper, field, expected):
+    f = tmp_path / "run.yaml"
+    cfg = _config(**paper)
+    f.write_text(yaml.safe_dump(cfg))
+    if field is None:  # a valid variant
+        assert paper_plan(cfg, SPLITS, [f]).objects == ("cube_m",)
+        return
+    with pytest.raises(InputError, match=re.escape(expected)) as e:
+        paper_plan(cfg, SPLITS, [f])
+    assert e.value.file == str(f) and e.value.field == field
 
 
-def test_unknown_object_id(tmp_path, capsys):
-    assert main(["bench", "--config", str(REPO / "config" / "paper.yaml"), "--out", str(tmp_path / "o"),
-                 "--objects", "no_such_object", "--dry-run"]) == 1
-    assert "no_such_object" in capsys.readouterr().err
+def test_empty_split_is_an_error(tmp_path):
+    with pytest.raises(InputError, match="a split with objects"):
+        paper_plan(_config(split="test"), {"cube_m": "train"})
+
+
+def test_shipped_paper_config_is_an_overlay_with_its_own_results():
+    cfg = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())
+    assert cfg["results"] != "results"  # never mixes files with the default run
+    assert set(cfg["paper"]) <= {"split", "objects", "ablation_hands", "settings", "overrides", "timing"}

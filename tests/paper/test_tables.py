@@ -1,4 +1,5 @@
-"""The tables' aggregation on constructed filtered results equals hand-computed values."""
+"""The tables' aggregation on constructed filtered files (laid out as the workflow writes them,
+cedex.layout) equals hand-computed values; no optimiser or simulator runs."""
 
 from __future__ import annotations
 
@@ -6,21 +7,28 @@ import json
 
 import numpy as np
 import pytest
+import yaml
 
-from cedex.paper.tables import write_tables
-from tests.paper.fake import finish_upstream, make_config, units_of, write_grasp_result
+from cedex.layout import ResultsLayout
+from cedex.paper.config import SETTINGS
+from cedex.paper.tables import TablesSpec, write_tables
 
-HANDS = ["barrett", "allegro", "shadow", "robotiq3f", "leap"]
-
-# per hand: object -> (success, strict); positions/joints per grasp below
-OUTCOMES = {
-    "barrett": {"cube_s": ([1, 1, 0, 0], [1, 0, 0, 0]), "sphere_s": ([1, 0], [0, 0])},
-    "allegro": {"cube_s": ([1, 1, 1, 1], [1, 1, 0, 0]), "sphere_s": ([1, 1], [1, 0])},
-    "shadow": {"cube_s": ([0, 0, 0, 0], [0, 0, 0, 0]), "sphere_s": ([1, 1], [1, 1])},
-    "robotiq3f": {"cube_s": ([1, 0, 1, 0], [0, 0, 0, 0]), "sphere_s": ([0, 1], [0, 0])},
-    "leap": {"cube_s": ([1, 1, 1, 0], [1, 1, 1, 0]), "sphere_s": ([0, 0], [0, 0])},
+HANDS = ["barrett", "allegro", "shadow", "leap"]
+ABLATION_HANDS = ["barrett", "allegro"]
+OBJECTS = ["cube_s", "sphere_s"]  # 4 and 2 grasps per hand
+JOINTS = ["j0", "j1"]
+# Table I settings: hand -> object -> (success, strict)
+TABLE1 = {
+    "paper": {"barrett": {"cube_s": ([1, 1, 0, 0], [1, 0, 0, 0]), "sphere_s": ([1, 0], [0, 0])},
+              "allegro": {"cube_s": ([1, 1, 1, 1], [1, 1, 0, 0]), "sphere_s": ([1, 1], [1, 0])},
+              "shadow": {"cube_s": ([0, 0, 1, 1], [0, 0, 0, 0]), "sphere_s": ([1, 1], [1, 1])},
+              "leap": {"cube_s": ([1, 1, 1, 0], [1, 1, 1, 0]), "sphere_s": ([0, 0], [0, 0])}},
+    "default": {"barrett": {"cube_s": ([1, 1, 1, 1], [1, 1, 0, 0]), "sphere_s": ([1, 1], [1, 1])},
+                "allegro": {"cube_s": ([1, 0, 1, 0], [0, 0, 0, 0]), "sphere_s": ([0, 1], [0, 0])},
+                "shadow": {"cube_s": ([1, 1, 0, 0], [1, 0, 0, 0]), "sphere_s": ([0, 0], [0, 0])},
+                "leap": {"cube_s": ([0, 1, 1, 1], [0, 0, 1, 1]), "sphere_s": ([1, 1], [1, 0])}},
 }
-# the ablation settings (hands barrett and allegro): success fractions on cube_s (4 grasps) and sphere_s (2)
+# the ablation settings on the ablation hands: success on (cube_s, sphere_s); strict all 0
 ABLATION = {
     "agnostic": {"barrett": ([0, 0, 0, 0], [0, 0]), "allegro": ([1, 0, 0, 0], [0, 0])},
     "physics_none": {"barrett": ([1, 0, 0, 0], [0, 0]), "allegro": ([0, 0, 0, 0], [1, 0])},
@@ -29,136 +37,139 @@ ABLATION = {
 }
 
 
-def _poses(hand_i: int, obj_i: int, G: int):
+def _outcome(s, h, o):
+    if s in TABLE1:
+        return TABLE1[s][h][o]
+    succ = ABLATION[s][h][OBJECTS.index(o)]
+    return succ, [0] * len(succ)
+
+
+def _poses(hand: str, obj: str, G: int):
+    hi, oi = HANDS.index(hand), OBJECTS.index(obj)
     g = np.arange(G, dtype=float)
-    pos = np.stack([0.01 * g + 0.1 * hand_i, 0.02 * g * g + obj_i * 0.05, 0.03 * (g % 2) - 0.01 * obj_i], axis=1)
-    q = np.stack([0.1 * g + 0.2 * obj_i, 0.5 - 0.05 * g * (1 + hand_i)], axis=1)
+    pos = np.stack([0.01 * g + 0.1 * hi, 0.02 * g * g + oi * 0.05, 0.03 * (g % 2) - 0.01 * oi], axis=1)
+    q = np.stack([0.1 * g + 0.2 * oi, 0.5 - 0.05 * g * (1 + hi)], axis=1)
     return pos, q
 
 
-def _build(tmp_path):
-    cfg = make_config(tmp_path, hands=HANDS, ablations={"hands": ["barrett", "allegro"]},
-                      timing={"hands": ["allegro"]})
-    out = tmp_path / "paper"
-    layout, units = units_of(cfg, out)
-    finish_upstream(units)
-    objs = ["cube_s", "sphere_s"]
-    for u in units:
-        if u.kind == "grasps":
-            h, o, s = u.key["hand"], u.key["object"], u.key["setting"]
-            pos, q = _poses(HANDS.index(h), objs.index(o), 4 if o == "cube_s" else 2)
-            if s == "main":
-                succ, strict = OUTCOMES[h][o]
-            else:
-                succ = ABLATION[s][h][objs.index(o)]
-                strict = [0] * len(succ)
-            write_grasp_result(u, succ, strict, pos, q, cpu_s=2.0 if o == "cube_s" else 1.0)
-        elif u.kind == "timing":
-            from cedex.paper.units import _finish
+def _write_filtered(path, grasps, hand, obj, success, strict):
+    from cedex.io.filtered import write_filtered
+    from tests.sim.grasp_files import write_constructed_grasps
 
-            _finish(u, {"hand": u.key["hand"], "s_per_64_grasps": 30.0, "peak_memory_mib": 800.0, "device": "cpu",
-                        "device_name": "test cpu (cpu)", "threads": 1, "iterations": 35, "grasps": 64})
-    return cfg, out, units
+    G = len(success)
+    pos, q = _poses(hand, obj, G)
+    write_constructed_grasps(grasps, hand, JOINTS, pos, np.tile([1.0, 0, 0, 0], (G, 1)), q, obj, part_names=["palm"])
+    reasons = ["ok" if s else ("penetration" if i == 0 else "force_+x") for i, s in enumerate(success)]
+    write_filtered(path, grasps, success=np.asarray(success, bool), success_strict=np.asarray(strict, bool),
+                   displacement_m=np.full((G, 6), 0.001), q_after_close=q, penetration_m=np.zeros(G),
+                   failure_reason=reasons, attrs={"filter_object_id": obj, "contact_distance": 0.005,
+                                                  "directions": ["+x", "-x", "+y", "-y", "+z", "-z"]})
 
 
-def _diversity(hand: str):
-    """By hand: pooled successful grasps, sample std per dimension of [xyz, Euler (0: identity), q], mean."""
+@pytest.fixture
+def built(tmp_path):
+    """Every setting's stage settings and filtered files, the paper setting's filter benchmarks, one timed run."""
+    L = ResultsLayout(str(tmp_path / "results"))
+    spec = TablesSpec(results=L.root, settings=list(SETTINGS), hands=HANDS, ablation_hands=ABLATION_HANDS,
+                      objects=OBJECTS, shards={"s00000": OBJECTS}, timing_hands=["allegro"], split="test",
+                      object_list="objects.tsv", seed=0, config_files=["config/tiny.yaml"],
+                      contact={"checkpoint": None, "maps": 2})
+    for s in SETTINGS:
+        cfg = tmp_path / "results" / "paper" / s / "config" / "optimize.yaml"
+        cfg.parent.mkdir(parents=True)
+        cfg.write_text(yaml.safe_dump({"optimize": {"n_init": 4, "top_k": 2, "iterations": 5, **SETTINGS[s]}}))
+        for h in spec.hands_of(s):
+            for o in OBJECTS:
+                path = tmp_path / L.filtered_file(h, o, s)
+                path.parent.mkdir(parents=True, exist_ok=True)
+                _write_filtered(path, tmp_path / "grasps" / s / h / f"{o}.h5", h, o, *_outcome(s, h, o))
+    for h in HANDS:
+        bench = tmp_path / L.benchmark_file("filter", h, "s00000", setting="paper")
+        bench.parent.mkdir(parents=True, exist_ok=True)
+        bench.write_text("s\th:m:s\tmax_rss\tmean_load\tcpu_time\n5.0\t0:00:05\t100\t50\t3.0\n")
+    timing = tmp_path / L.timing_file("allegro")
+    timing.parent.mkdir(parents=True)
+    timing.write_text(json.dumps({"hand": "allegro", "s_per_64_grasps": 30.0, "peak_memory_mib": 800.0,
+                                  "device": "cpu", "device_name": "test cpu (cpu)", "threads": 1, "iterations": 35}))
+    return spec, L
+
+
+def _rate(s, h, strict=False):
+    return sum(sum(_outcome(s, h, o)[1 if strict else 0]) for o in OBJECTS) / 6
+
+
+def _diversity(s, h):
+    """Pooled successful grasps, sample std per dimension of [xyz, Euler (0: identity), q], mean."""
     rows = []
-    for oi, o in enumerate(["cube_s", "sphere_s"]):
-        succ = np.asarray(OUTCOMES[hand][o][0], bool)
-        pos, q = _poses(HANDS.index(hand), oi, len(succ))
+    for o in OBJECTS:
+        succ = np.asarray(_outcome(s, h, o)[0], bool)
+        pos, q = _poses(h, o, len(succ))
         rows.append(np.concatenate([pos, np.zeros((len(succ), 3)), q], axis=1)[succ])
-    v = np.concatenate(rows)
-    if len(v) < 2:
-        return None, None
-    std = v.std(axis=0, ddof=1)
+    std = np.concatenate(rows).std(axis=0, ddof=1)
     return std.mean(), std[6:].mean()
 
 
-def test_table_numbers_equal_hand_computed(tmp_path):
-    cfg, out, units = _build(tmp_path)
-    doc = write_tables(cfg, out, units, plots=True)
-    saved = json.loads((out / "tables.json").read_text())
-    assert saved["table1"]["average"]["success_rate"] == pytest.approx(doc["table1"]["average"]["success_rate"])
-    t1 = saved["table1"]
-    want = {}
-    for h, objs in OUTCOMES.items():
-        s = sum(sum(v[0]) for v in objs.values()) / 6
-        st = sum(sum(v[1]) for v in objs.values()) / 6
-        want[h] = (s, st)
-        r = t1["hands"][h]
-        assert r["n_grasps"] == 6 and r["n_objects"] == 2 and r["complete"]
-        assert r["success_rate"] == pytest.approx(s)
-        assert r["success_rate_strict"] == pytest.approx(st)
-        d_all, d_joint = _diversity(h)
-        assert r["diversity"] == pytest.approx(d_all)
-        assert r["joint_diversity"] == pytest.approx(d_joint)
-    # barrett 3/6, allegro 6/6, shadow 2/6, robotiq 3/6, leap 3/6
-    assert want["barrett"][0] == 0.5 and want["allegro"][0] == 1.0
-    assert t1["average"]["success_rate"] == pytest.approx(np.mean([w[0] for w in want.values()]))
-    assert t1["average"]["success_rate_strict"] == pytest.approx(np.mean([w[1] for w in want.values()]))
-    assert t1["average"]["diversity"] == pytest.approx(np.mean([_diversity(h)[0] for h in HANDS]))
-    assert t1["average_published_hands"]["success_rate"] == pytest.approx((0.5 + 1.0 + 2 / 6) / 3)
+def test_table_numbers_equal_hand_computed(built):
+    spec, L = built
+    write_tables(spec, L.tables_files())
+    doc = json.loads(open(L.tables_files()["json"]).read())
+    t1 = doc["table1"]
+    assert t1["order"] == ["paper", "default"] and t1["published_hands"] == ["barrett", "allegro", "shadow"]
+    assert t1["rows"]["paper"]["selection"] == "energy" and t1["rows"]["default"]["selection"] == "quality"
+    for s in ("paper", "default"):
+        row = t1["rows"][s]
+        for h in HANDS:
+            r = row["per_hand"][h]
+            assert r["n_grasps"] == 6 and r["n_objects"] == 2
+            assert r["success_rate"] == pytest.approx(_rate(s, h))
+            assert r["success_rate_strict"] == pytest.approx(_rate(s, h, strict=True))
+            assert (r["diversity"], r["joint_diversity"]) == pytest.approx(_diversity(s, h))
+        bas = ["barrett", "allegro", "shadow"]
+        assert row["average"]["success_rate"] == pytest.approx(np.mean([_rate(s, h) for h in HANDS]))
+        assert row["average_published_hands"]["success_rate"] == pytest.approx(np.mean([_rate(s, h) for h in bas]))
+        assert row["average"]["diversity"] == pytest.approx(np.mean([_diversity(s, h)[0] for h in HANDS]))
+        assert row["average_published_hands"]["diversity"] == pytest.approx(np.mean([_diversity(s, h)[0] for h in bas]))
+    assert t1["rows"]["paper"]["average_published_hands"]["success_rate"] == pytest.approx((3 + 6 + 4) / 18)
 
-    # Table III / IV: only the ablation hands, the main rows restricted to them as well
-    t3, t4 = saved["table3"], saved["table4"]
-    assert t3["hands"] == ["barrett", "allegro"] and t4["hands"] == ["barrett", "allegro"]
-    assert set(t3["rows"]["main"]["per_hand"]) == {"barrett", "allegro"}
-    assert t3["rows"]["main"]["average"]["success_rate"] == pytest.approx((0.5 + 1.0) / 2)
-    assert t3["rows"]["agnostic"]["average"]["success_rate"] == pytest.approx((0 / 6 + 1 / 6) / 2)
+    t3, t4 = doc["table3"], doc["table4"]
+    assert t3["hands"] == ABLATION_HANDS and t3["order"] == ["paper", "agnostic"] and t3["selection"] == ["energy"]
+    assert set(t3["rows"]["paper"]["per_hand"]) == set(ABLATION_HANDS)  # the paper row cut to the ablation hands
+    assert t3["rows"]["paper"]["average"]["success_rate"] == pytest.approx((3 / 6 + 6 / 6) / 2)
+    assert t3["rows"]["agnostic"]["average"]["success_rate"] == pytest.approx((0 + 1 / 6) / 2)
     assert t3["rows"]["agnostic"]["published_success_pct"] == 27.7
     exp4 = {"physics_none": (1 / 6 + 1 / 6) / 2, "physics_spf": (4 / 6 + 5 / 6) / 2,
-            "physics_spf_erf": (5 / 6 + 5 / 6) / 2, "main": (0.5 + 1.0) / 2}
+            "physics_spf_erf": (5 / 6 + 5 / 6) / 2, "paper": (3 / 6 + 1) / 2}
+    assert t4["order"] == list(exp4)
     for s, v in exp4.items():
         assert t4["rows"][s]["average"]["success_rate"] == pytest.approx(v), s
-    assert t4["order"] == ["physics_none", "physics_spf", "physics_spf_erf", "main"]
     assert t4["gains"]["physics_spf"] == pytest.approx(exp4["physics_spf"] - exp4["physics_none"])
     assert t4["largest_gain"] == "physics_spf"
 
-    # timing: the timed run's numbers, physics grasps/s/core = grasps / filter CPU seconds of the main setting
-    tm = saved["timing"]["hands"]
-    assert tm["allegro"]["s_per_64_grasps"] == 30.0 and tm["allegro"]["peak_memory_mib"] == 800.0
-    for h in HANDS:
-        assert tm[h]["physics_grasps"] == 6
+    tm = doc["timing"]["hands"]
+    assert tm["allegro"]["s_per_64_grasps"] == 30.0 and doc["timing"]["setting"] == "paper"
+    for h in HANDS:  # paper setting: 6 grasps over 3.0 CPU s; a failed first grasp is "penetration": not simulated
+        n_pen = sum(1 for o in OBJECTS if not _outcome("paper", h, o)[0][0])
         assert tm[h]["physics_grasps_per_s_per_core"] == pytest.approx(6 / 3.0)
-        n_pen = sum(1 for o in ("cube_s", "sphere_s") if not all(OUTCOMES[h][o][0]))  # 1 unsimulated per such file
         assert tm[h]["physics_simulated"] == 6 - n_pen
         assert tm[h]["physics_simulated_per_s_per_core"] == pytest.approx((6 - n_pen) / 3.0)
-        assert tm[h]["bench_optimize_s_per_64_poses"] == pytest.approx(64 * 8.0 / 16)
-
-    # provenance
-    assert saved["object_set"]["objects"] == ["cube_s", "sphere_s"]  # the test split
-    assert saved["config_hash"] == cfg.hash() and len(saved["config_hash"]) == 64
-    assert saved["seeds"]["global"] == 0
-    for k in ("python", "torch", "pybullet", "cedex"):
-        assert saved["software"][k]
-    assert saved["units"]["missing"] == []
-    for p in saved["plots"]:
-        assert (out / "plots").joinpath(p.split("/")[-1]).read_bytes()[:4] == b"\x89PNG"
+    assert doc["settings"]["agnostic"]["alignment"] == "agnostic"
+    assert doc["settings"]["physics_spf"]["physics_losses"] == "spf"
+    for name in ("success_by_setting", "ablations"):
+        assert open(L.tables_files()[name], "rb").read(4) == b"\x89PNG"
 
 
-def test_markdown_has_every_hand_and_labelled_published_rows(tmp_path):
-    cfg, out, units = _build(tmp_path)
-    write_tables(cfg, out, units, plots=False)
-    md = (out / "tables.md").read_text()
-    for label in ("Barrett", "Allegro", "Shadow", "Robotiq-3F", "LEAP"):
-        assert f"| {label} | 2/2 | 6 |" in md, label  # the per-hand row of Table I
-        assert f"| {label} | " in md.split("## Timing")[1]  # its timing row
+def test_markdown_states_selection_and_labels_published(built):
+    spec, L = built
+    write_tables(spec, L.tables_files(), plots=False)
+    md = open(L.tables_files()["md"]).read()
+    assert "| Avg (B/A/S) | Avg (4 hands) | Diversity (B/A/S) | Diversity (4 hands) |" in md
+    # the paper row, reference profile: per hand 50.0 100.0 66.7 50.0, B/A/S 72.2
+    assert "| CEDex, the paper's method (pybullet, reference) | `energy` | 50.0 | 100.0 | 66.7 | 50.0 | 72.2 | 66.7 |" in md
+    assert "| CEDex, this project's default (pybullet, reference) | `quality` |" in md
     for m in ("CEDex", "DRO-Grasp", "DFC", "GenDexGrasp"):
         assert f"| {m} (*published, other simulator (Isaac Gym)*) |" in md, m
-    assert "| **Average** |" in md
-    assert "| 50.0 | 100.0 | 33.3 | 50.0 | 50.0 |" in md  # Table I, reference profile row, per hand
-    assert "## Table III" in md and "## Table IV" in md and "| without alignment |" in md
-    assert "| SPF + ERF + SRF (all) |" in md
-
-
-def test_incomplete_results_are_marked(tmp_path):
-    cfg, out, units = _build(tmp_path)
-    gone = next(u for u in units if u.kind == "grasps" and u.key["hand"] == "shadow" and u.key["setting"] == "main")
-    __import__("os").remove(gone.marker)
-    doc = write_tables(cfg, out, units, plots=False)
-    r = doc["table1"]["hands"]["shadow"]
-    assert not r["complete"] and r["n_objects"] == 1
-    assert gone.name in doc["units"]["missing"]
-    md = (out / "tables.md").read_text()
-    assert "incomplete" in md
+    assert "| 0.512 | — |" in md  # the published diversity in the B/A/S column only
+    for title in ("## Table III", "## Table IV"):
+        section = md.split(title)[1].split("\n## ")[0]
+        assert "Selection of the kept grasps: `selection: energy`" in section
+    assert "| SPF + ERF + SRF (all) | `energy` |" in md

@@ -171,23 +171,6 @@ def test_lint_is_clean(tmp_path):
     assert "Congratulations, your workflow is in a good condition!" in p.stdout + p.stderr, p.stdout + p.stderr
 
 
-def test_paper_tables_target_dry_run(tmp_path):
-    """`snakemake paper_tables` from the project's Snakefile: the `paper:` section, the workflow's seed and
-    device reach `cedex bench`, the output folder comes from the output path, and `all` does not include it."""
-    wd = _tiny(tmp_path, seed=3, paper={"hands": ["allegro"], "ablation_hands": ["barrett"], "jobs": 2,
-                                        "set": ["contact.k=2"]})
-    shutil.copy2(REPO / "config" / "paper.yaml", wd / "config" / "paper.yaml")
-    out = snakemake(wd, "-n", "-p", "--cores", "2", "paper_tables").stdout
-    assert job_counts(out) == {"paper_runs": 1, "paper_tables": 1}
-    runs = next(line for line in out.splitlines() if "--no-tables" in line)
-    assert "cedex bench --config config/paper.yaml --out results/paper --jobs 2 --threads 1" in runs
-    for flag in ("--set seed=3", "--set device=cpu", "--hands allegro", "--ablation-hands barrett",
-                 "--set contact.k=2"):
-        assert flag in runs
-    assert "--tables-only" in out
-    assert "paper_runs" not in job_counts(snakemake(wd, "-n", "all").stdout)
-
-
 def test_a_hand_given_as_a_urdf_is_onboarded_by_a_rule(tmp_path):
     """`hands: {name: model.urdf}`: one onboard_hand job, whose spec every job of the hand reads."""
     model = REPO / "tests" / "hands" / "onboard_models" / "five_finger_mimic.urdf"

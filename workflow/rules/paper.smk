@@ -13,6 +13,14 @@
 #     timing: {enabled: true, grasps: 64, threads: 1, hands: [allegro]}
 
 
+def all_cores(wildcards):
+    """Every core of the run (--cores); 1 where none is given (a dry run), where no job runs."""
+    try:
+        return workflow.cores
+    except WorkflowError:
+        return 1
+
+
 rule paper_stage_config:
     """results/paper/{setting}/config/optimize.yaml: the run's optimize section with the setting's
     overrides (rewritten, and the setting's jobs rerun, only when they change)."""
@@ -49,7 +57,7 @@ rule paper_timing:
         hand=lambda wildcards: hand_arg(wildcards.hand),
         grasps=PAPER.timing_grasps,
         torch_threads=PAPER.timing_threads,
-    threads: workflow.cores
+    threads: all_cores
     resources:
         **stage_resources("optimize", mem_mb=4000, runtime=30),
     conda:
