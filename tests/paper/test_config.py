@@ -70,12 +70,18 @@ def test_errors_name_the_file_and_field(tmp_path, paper, field, expected):
     assert e.value.file == str(f) and e.value.field == field
 
 
-def test_empty_split_is_an_error(tmp_path):
+def test_empty_split_is_an_error_where_the_split_is_set(tmp_path):
     with pytest.raises(InputError, match="a split with objects"):
-        paper_plan(_config(split="test"), {"cube_m": "train"})
+        paper_plan(_config(split="test"), {"cube_m": "train"})  # the split asked for explicitly
 
 
 def test_shipped_paper_config_is_an_overlay_with_its_own_results():
     cfg = yaml.safe_load((REPO / "config" / "paper.yaml").read_text())
     assert cfg["results"] != "results"  # never mixes files with the default run
     assert set(cfg["paper"]) <= {"split", "objects", "ablation_hands", "settings", "overrides", "timing"}
+
+
+def test_no_test_objects_and_no_paper_section_is_no_tables():
+    """A run whose list has no test objects still builds its DAG (`all`); its plan has no setting."""
+    plan = paper_plan({"hands": ["allegro"]}, {"cube_m": "train"})
+    assert plan.objects == () and plan.settings == () and plan.timing_hands == ()

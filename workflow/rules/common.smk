@@ -348,6 +348,14 @@ PAPER_SHARDS = _shards(list(PAPER.objects), SHARD_SIZE)
 JOB_SETS = [(None, HANDS, SHARDS), *((s, PAPER.hands_of(s), PAPER_SHARDS) for s in PAPER.settings)]
 
 
+def all_cores(wildcards):
+    """Every core of the run (--cores); 1 where none is given (a dry run), where no job runs."""
+    try:
+        return workflow.cores
+    except WorkflowError:
+        return 1
+
+
 def paper_filtered_files():
     return [filtered_file(h, o, s) for s in PAPER.settings for h in PAPER.hands_of(s) for o in PAPER.objects]
 

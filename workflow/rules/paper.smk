@@ -13,14 +13,6 @@
 #     timing: {enabled: true, grasps: 64, threads: 1, hands: [allegro]}
 
 
-def all_cores(wildcards):
-    """Every core of the run (--cores); 1 where none is given (a dry run), where no job runs."""
-    try:
-        return workflow.cores
-    except WorkflowError:
-        return 1
-
-
 rule paper_stage_config:
     """results/paper/{setting}/config/optimize.yaml: the run's optimize section with the setting's
     overrides (rewritten, and the setting's jobs rerun, only when they change)."""
@@ -41,49 +33,62 @@ rule paper_stage_config:
         "../scripts/stage_config.py"
 
 
-rule paper_timing:
-    """The timed optimisation of 64 grasps of one hand (cedex.paper.timing): the job holds every
-    core of the run, so no other job runs beside the measurement."""
-    input:
-        spec=hand_spec_input,
-        settings=stage_config("optimize", PAPER.timing_setting()),
-        object=object_file(PAPER.objects[0]),
-        contacts=contact_file(PAPER.objects[0]),
-    output:
-        LAYOUT.timing_file("{hand}"),
-    log:
-        LAYOUT.log_file("paper_timing", "{hand}"),
-    params:
-        hand=lambda wildcards: hand_arg(wildcards.hand),
-        grasps=PAPER.timing_grasps,
-        torch_threads=PAPER.timing_threads,
-    threads: all_cores
-    resources:
-        **stage_resources("optimize", mem_mb=4000, runtime=30),
-    conda:
-        "../envs/cedex.yaml"
-    shell:
-        "OMP_NUM_THREADS={params.torch_threads} MKL_NUM_THREADS={params.torch_threads} python -m cedex.paper.timing "
-        "--hand {params.hand} --object {input.object} --contacts {input.contacts} --config {input.settings} "
-        "--grasps {params.grasps} --threads {params.torch_threads} > {output} 2> {log}"
+if not PAPER.objects:
+
+    rule paper_tables:
+        """No objects for the tables: say how to choose them."""
+        localrule: True
+        run:
+            raise WorkflowError(
+                f"config 'paper': the object list {OBJECT_LIST} has no '{PAPER.split}' objects for the tables; "
+                "set paper.split (test | train | all) or paper.objects"
+            )
+
+else:
+
+    rule paper_timing:
+        """The timed optimisation of 64 grasps of one hand (cedex.paper.timing): the job holds every
+        core of the run, so no other job runs beside the measurement."""
+        input:
+            spec=hand_spec_input,
+            settings=stage_config("optimize", PAPER.timing_setting()),
+            object=object_file(PAPER.objects[0]),
+            contacts=contact_file(PAPER.objects[0]),
+        output:
+            LAYOUT.timing_file("{hand}"),
+        log:
+            LAYOUT.log_file("paper_timing", "{hand}"),
+        params:
+            hand=lambda wildcards: hand_arg(wildcards.hand),
+            grasps=PAPER.timing_grasps,
+            torch_threads=PAPER.timing_threads,
+        threads: all_cores
+        resources:
+            **stage_resources("optimize", mem_mb=4000, runtime=30),
+        conda:
+            "../envs/cedex.yaml"
+        shell:
+            "OMP_NUM_THREADS={params.torch_threads} MKL_NUM_THREADS={params.torch_threads} python -m cedex.paper.timing "
+            "--hand {params.hand} --object {input.object} --contacts {input.contacts} --config {input.settings} "
+            "--grasps {params.grasps} --threads {params.torch_threads} > {output} 2> {log}"
 
 
-rule paper_tables:
-    """Tables I, III, IV and the timing table from every setting's filtered files (cedex.paper.tables)."""
-    input:
-        settings=[stage_config("optimize", s) for s in PAPER.settings],
-        filtered=paper_filtered_files(),
-        timing=[LAYOUT.timing_file(h) for h in PAPER.timing_hands],
-    output:
-        **LAYOUT.tables_files(),
-    log:
-        LAYOUT.log_file("paper_tables", "tables"),
-    benchmark:
-        LAYOUT.benchmark_file("paper_tables", "tables")
-    params:
-        spec=lambda wildcards: paper_tables_spec(),
-    localrule: True
-    conda:
-        "../envs/cedex.yaml"
-    script:
-        "../scripts/paper_tables.py"
+    rule paper_tables:
+        """Tables I, III, IV and the timing table from every setting's filtered files (cedex.paper.tables)."""
+        input:
+            settings=[stage_config("optimize", s) for s in PAPER.settings],
+            filtered=paper_filtered_files(),
+            timing=[LAYOUT.timing_file(h) for h in PAPER.timing_hands],
+        output:
+            **LAYOUT.tables_files(),
+        log:
+            LAYOUT.log_file("paper_tables", "tables"),
+        benchmark:
+            LAYOUT.benchmark_file("paper_tables", "tables")
+        params:
+            spec=lambda wildcards: paper_tables_spec(),
+        localrule: True
+        conda:
+            "../envs/cedex.yaml"
+        script:
+            "../scripts/paper_tables.py"

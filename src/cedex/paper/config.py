@@ -105,8 +105,11 @@ def paper_plan(config: Mapping, splits: Mapping[str, str], files: Iterable[str |
         split = None
     else:
         objects = tuple(o for o in sorted(splits) if split == "all" or splits[o] == split)
-        if not objects:
+        if not objects and "split" in paper:
             raise InputError(src("split"), "paper.split", "a split with objects in the object list", split)
+        if not objects:  # a run without test objects and no `paper:` split: no tables (paper_tables says so)
+            return PaperPlan(settings=(), hands=hands, ablation_hands=hands, objects=(), split=split, overrides={},
+                             timing_hands=())
     settings = _subset(paper.get("settings"), SETTINGS, "paper.settings", src("settings"), "setting names") \
         or tuple(SETTINGS)
     ablation = _subset(paper.get("ablation_hands"), hands, "paper.ablation_hands", src("ablation_hands"),
