@@ -132,8 +132,9 @@ def _timing(tm: dict) -> list[str]:
     L += _md_table(header, rows) if rows else ["(no timing)"]
     L += ["", f"Physics test device: {tm['physics_device']}; physics rates from setting `{tm['setting']}`'s filter "
               "jobs (grasps / their CPU seconds; grasps that start more than `max_penetration` deep are not "
-              "simulated). The timed run optimises 64 initial poses for one contact map (the first object's first "
-              "map) after a warm-up, in a job that holds every core of the run. On a CPU the peak memory is the "
+              "simulated). The timed run optimises `paper.timing.grasps` initial poses (s per 64 grasps scales its "
+              "time to 64) for one contact map (the first object's first map) after a warm-up, in a job that holds "
+              "every core of the run. On a CPU the peak memory is the "
               "process's resident set (interpreter and torch included), not comparable with a GPU's allocations.",
           "", "Published speed (each on its own hardware):", ""]
     return L + [f"- {r['method']}: {r['value']} ({r['device']}; *{P.LABEL.split(',')[0]}*)" for r in tm["published"]]
