@@ -10,8 +10,8 @@ import pytest
 import torch
 from scipy.optimize import linprog
 
-from cedex.align import align_contacts, spec_mapping
-from cedex.hands.model import HandModel
+from cedex.align import AlignedMaps, align_contacts, spec_mapping
+from cedex.hands.model import HandModel, HandPose
 from cedex.optimize.config import OptimizeConfig
 from cedex.optimize.init import fibonacci_sphere
 from cedex.optimize.optimizer import optimize_grasps
@@ -130,6 +130,76 @@ def test_selection_key_is_lexicographic():
     assert torch.argsort(selection_key(energy, deeper, 0.01, 0.002)).tolist() == [3, 5, 1, 2, 0, 4]
 
 
+def _untouched_by_brute_force(model, shape, pose, aligned, cfg) -> np.ndarray:
+    """(B,) per grasp, the parts with a contact target (c p above the threshold) none of whose surface
+    points lies within the selection's contact distance of the object (or inside it)."""
+    w = aligned.contact[:, None] * aligned.part  # (N, Bp)
+    mapped = ((w > cfg.contact_threshold).any(0)).numpy()
+    d = shape.query(model.surface_positions(pose)).numpy()  # (B, P)
+    part = model.surface.part.numpy()
+    out = []
+    for g in range(d.shape[0]):
+        out.append(sum(1 for b in np.nonzero(mapped)[0] if not (d[g, part == b] < cfg.selection_contact_distance).any()))
+    return np.array(out)
+
+
+def test_a_far_mapped_part_ranks_after_grasps_whose_mapped_parts_touch():
+    """Grasp 0 is the best by every other test (closure, links, energy) but leaves a mapped part away
+    from the object: it ranks after grasp 1 and 2, whose mapped parts all touch; a penetrating grasp stays last."""
+    energy = torch.tensor([0.01, 0.5, 0.3, 0.02], dtype=torch.float64)
+    q = GraspQuality(
+        penetration=torch.tensor([0.0, 0.0, 0.0, 0.02]),
+        links_in_contact=torch.tensor([6, 2, 1, 6]),
+        closure_margin=torch.zeros(4),
+        force_closure=torch.tensor([True, False, False, True]),
+        untouched_parts=torch.tensor([1, 0, 0, 0]),
+    )
+    assert torch.argsort(selection_key(energy, q, 0.01)).tolist() == [1, 2, 0, 3]
+    two = GraspQuality(q.penetration, q.links_in_contact, q.closure_margin, q.force_closure, torch.tensor([1, 2, 0, 0]))
+    assert torch.argsort(selection_key(energy, two, 0.01)).tolist() == [2, 0, 1, 3]  # fewer far parts first
+    assert two.rejected.tolist() == [True, True, False, False]
+
+
+def test_untouched_mapped_parts_of_a_constructed_pose():
+    """Allegro at rest above a plane touching only its lowest part: a map on that part passes, a map
+    that also targets the part farthest from the plane counts that one as untouched; parts the map
+    does not target never count, however far."""
+    from cedex.optimize.energies import build_contact_targets
+    from cedex.optimize.quality import mapped_parts
+
+    model = HandModel.load("allegro", TensorArgs(dtype=torch.float64))
+    pose = model.forward(torch.zeros(1, 3, dtype=torch.float64), torch.eye(3, dtype=torch.float64)[None],
+                         torch.as_tensor(model.limits_np[0], dtype=torch.float64)[None])
+    pts = model.surface_positions(pose)[0]
+    part = model.surface.part
+    low = torch.full((len(model.part_names),), float("inf"), dtype=torch.float64)
+    per_part_min = low.scatter_reduce(0, part, pts[:, 2], reduce="amin")
+    near, far = int(per_part_min.argmin()), int(per_part_min.argmax())
+
+    class Plane:
+        def query(self, p):
+            return p[..., 2] - float(per_part_min[near]) + 0.001  # the lowest point 1 mm inside
+
+    # object points under the two parts (the plane's surface); maps onto the robot parts directly
+    obj = torch.tensor([[0.0, 0.0, float(per_part_min[near])], [0.01, 0.0, float(per_part_min[near])]],
+                       dtype=torch.float64)
+    maps = []
+    for targeted in ([near], [near, far]):
+        pm = torch.zeros(2, len(model.part_names), dtype=torch.float64)
+        pm[0, targeted[0]] = 1.0
+        pm[1, targeted[-1]] = 1.0
+        maps.append(AlignedMaps(torch.ones(2, dtype=torch.float64), pm, pm.T.clone(), tuple(model.part_names)))
+    map_of = torch.tensor([0, 1])
+    targets = build_contact_targets(model, obj, maps, map_of, 0.05)
+    mapped = mapped_parts(targets, 2, len(model.part_names))
+    assert mapped.sum(1).tolist() == [1, 2] and bool(mapped[1, far]) and bool(mapped[0, near])
+    both = HandPose(pose.links.expand(2, -1, -1, -1))
+    qual = grasp_quality(model, Plane(), both, contact_distance=0.003, mapped=mapped)
+    assert qual.untouched_parts.tolist() == [0, 1]
+    assert qual.rejected.tolist() == [False, True]
+    assert grasp_quality(model, Plane(), both).untouched_parts is None
+
+
 def test_quality_selection_keeps_the_first_of_the_rank():
     """The kept grasps are the first top_k of all grasps in the selection order, with the tests
     recomputed here from the written poses; with selection: energy, the lowest energies."""
@@ -139,9 +209,12 @@ def test_quality_selection_keeps_the_first_of_the_rank():
     pose = _pose_of(model, every)
     qual = grasp_quality(model, shape, pose)
     score = qual.links_in_contact.numpy() - np.floor(qual.penetration.numpy() / cfg.selection_penetration_step)
-    order = np.lexsort((every.energy, -score, ~qual.force_closure.numpy(),
+    untouched = _untouched_by_brute_force(model, shape, pose, maps[0], cfg)
+    order = np.lexsort((every.energy, -score, ~qual.force_closure.numpy(), untouched,
                         qual.penetration.numpy() > cfg.selection_max_penetration))
     assert np.array_equal(order, np.arange(12))  # written in the selection order
+    assert np.array_equal(every.extra["quality"]["untouched_parts"], untouched)
+    assert every.extra["quality"]["rejected_per_map"].tolist() == [int((untouched > 0).sum())]
     assert np.array_equal(every.extra["quality"]["force_closure"], qual.force_closure.numpy())
     assert len(set(every.extra["quality"]["force_closure"].tolist())) == 2 or len(set(qual.links_in_contact.tolist())) > 1
     kept = optimize_grasps(model, pts, shape, maps, cfg.with_(top_k=4))

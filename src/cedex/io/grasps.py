@@ -8,7 +8,9 @@ the initial poses ``init/wrist_pos (M,3)``, ``init/wrist_quat_wxyz (M,4)``,
 ``init/q (M,D)``, the energy curves ``history/energy_mean (I,K)`` and
 ``history/energy_min (I,K)``, ``all_energy (K,M)``, with ``selection: quality`` the
 kept grasps' pre-simulation tests ``quality/penetration_m``, ``quality/links_in_contact`` (rigid bodies),
-``quality/closure_margin`` and ``quality/force_closure`` (G), and attributes ``hand``,
+``quality/closure_margin``, ``quality/force_closure`` and ``quality/untouched_parts`` (G; mapped
+parts away from the object), ``quality/rejected_per_map`` (K; candidates the mapped-part rule
+rejected), and attributes ``hand``,
 ``object_id``, ``seed``, ``config`` (JSON), ``cedex_version``.
 """
 

@@ -37,7 +37,7 @@ from .energies import (
     srf,
 )
 from .init import initial_poses
-from .quality import grasp_quality, selection_key
+from .quality import grasp_quality, log_rejections, mapped_parts, rejected_per_map, selection_key
 
 log = logging.getLogger(__name__)
 
@@ -364,11 +364,16 @@ def _select(model: HandModel, task: ObjectTask, init, run: Descent, cfg: Optimiz
     key, extra = run.energy, {}
     if cfg.selection == "quality":
         pose = model.forward(run.pos, run.rot, run.q)
-        quality = grasp_quality(model, task.sdf, pose, cfg.selection_contact_distance, cfg.selection_friction)
+        targets = build_contact_targets(model, task.points.detach().cpu(), [_cpu(m) for m in task.maps], map_of,
+                                        cfg.contact_threshold)
+        quality = grasp_quality(model, task.sdf, pose, cfg.selection_contact_distance, cfg.selection_friction,
+                                mapped=mapped_parts(targets, K * M, len(model.part_names)))
         key = selection_key(run.energy, quality, cfg.selection_max_penetration, cfg.selection_penetration_step)
         extra = {"quality": quality}
     top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
     sel = (torch.arange(K, device=top.device)[:, None] * M + top).reshape(-1)
+    if "quality" in extra:
+        log_rejections(extra["quality"], sel, K, "/".join(map(str, task.seed_keys)))
     return GraspResult(
         wrist_pos=_np(run.pos[sel]),
         wrist_quat_wxyz=_np(matrix_to_quat_wxyz(run.rot[sel])),
@@ -383,14 +388,17 @@ def _select(model: HandModel, task: ObjectTask, init, run: Descent, cfg: Optimiz
         energy_history=_np(run.history),
         energy_history_min=_np(run.history_min),
         all_energy=_np(ek),
-        extra={k: _kept(v, sel) for k, v in extra.items()},
+        extra={k: _kept(v, sel, K) for k, v in extra.items()},
     )
 
 
-def _kept(quality, sel: torch.Tensor) -> dict[str, np.ndarray]:
-    """The quality tests of the kept grasps, as numpy arrays."""
+def _kept(quality, sel: torch.Tensor, K: int) -> dict[str, np.ndarray]:
+    """The quality tests of the kept grasps (G,), and per map (K,) the candidates the
+    mapped-part rule rejected, as numpy arrays."""
     return {"penetration_m": _np(quality.penetration[sel]), "links_in_contact": _np(quality.links_in_contact[sel]),
-            "closure_margin": _np(quality.closure_margin[sel]), "force_closure": _np(quality.force_closure[sel])}
+            "closure_margin": _np(quality.closure_margin[sel]), "force_closure": _np(quality.force_closure[sel]),
+            "untouched_parts": _np(quality.untouched_parts[sel]).astype(np.int64),
+            "rejected_per_map": _np(rejected_per_map(quality, K)).astype(np.int64)}
 
 
 def _np(t: torch.Tensor) -> np.ndarray:
