@@ -1,0 +1,102 @@
+"""Benchmark: the selection rules judged on every candidate's physics test.
+
+Input: filtered files whose optimiser kept every candidate (``--set top_k=<n_init>`` with
+``selection: quality``, so the file holds every grasp's pre-simulation tests under
+``quality/*``, ``untouched_parts`` included). For each hand it reports how often candidates
+that pass the mapped-part rule (every mapped part within ``selection_contact_distance`` of the
+object) hold and fail with ``no_contact``, against those that do not, and the success of the
+``--top-k`` grasps per map each selection would have kept:
+
+- ``energy``: the lowest energies (the paper's rule);
+- ``quality_without_rule``: the quality order without the mapped-part level;
+- ``quality``: the quality order with it (the project's default).
+
+Usage: python tests/benchmarks/selection_offline.py FILTERED.h5 [...] [--top-k 2] [--json out.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from collections import defaultdict
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from cedex.io.filtered import read_filtered
+from cedex.optimize.quality import GraspQuality, selection_key
+
+
+def _kept(key: np.ndarray, maps: np.ndarray, top_k: int) -> np.ndarray:
+    """(G,) bool: the ``top_k`` lowest keys of each map (stable order)."""
+    kept = np.zeros(len(key), dtype=bool)
+    for k in np.unique(maps):
+        idx = np.nonzero(maps == k)[0]
+        kept[idx[np.argsort(key[idx], kind="stable")[:top_k]]] = True
+    return kept
+
+
+def evaluate_file(path: Path, top_k: int) -> dict:
+    """One file's candidates: rule pass/fail, success, no_contact, and each rule's kept set."""
+    ff = read_filtered(path)
+    g = ff.grasps
+    q = g.groups.get("quality", {})
+    if "untouched_parts" not in q:
+        raise SystemExit(f"{path}: no quality/untouched_parts (optimise with selection: quality)")
+    cfg = json.loads(g.attrs["config"])
+    t = lambda k: torch.as_tensor(q[k])  # noqa: E731
+    energy = torch.as_tensor(g.energy, dtype=torch.float64)
+    with_rule = GraspQuality(t("penetration_m"), t("links_in_contact"), t("closure_margin"), t("force_closure"),
+                             t("untouched_parts"))
+    without = GraspQuality(with_rule.penetration, with_rule.links_in_contact, with_rule.closure_margin,
+                           with_rule.force_closure)
+    keys = {
+        "energy": g.energy.astype(np.float64),
+        "quality_without_rule": selection_key(energy, without, cfg["selection_max_penetration"],
+                                              cfg["selection_penetration_step"]).numpy(),
+        "quality": selection_key(energy, with_rule, cfg["selection_max_penetration"],
+                                 cfg["selection_penetration_step"]).numpy(),
+    }
+    reason = np.array(ff.failure_reason)
+    return {"hand": g.attrs["hand"], "success": ff.success, "no_contact": reason == "no_contact",
+            "passes": q["untouched_parts"] == 0,
+            "kept": {n: _kept(k, g.contact_index, top_k) for n, k in keys.items()}}
+
+
+def summarise(files: list[dict]) -> dict:
+    by = defaultdict(list)
+    for f in files:
+        by[f["hand"]].append(f)
+    out = {}
+    for hand, fs in sorted(by.items()):
+        cat = lambda k: np.concatenate([f[k] for f in fs])  # noqa: E731
+        s, nc, ok = cat("success"), cat("no_contact"), cat("passes")
+        row = {"candidates": int(len(s)), "pass_rule": int(ok.sum()),
+               "success_if_pass": float(s[ok].mean()) if ok.any() else None,
+               "success_if_fail": float(s[~ok].mean()) if (~ok).any() else None,
+               "no_contact_if_pass": float(nc[ok].mean()) if ok.any() else None,
+               "no_contact_if_fail": float(nc[~ok].mean()) if (~ok).any() else None}
+        for name in fs[0]["kept"]:
+            kept = np.concatenate([f["kept"][name] for f in fs])
+            row[f"{name}_kept_success"] = float(s[kept].mean())
+            row[f"{name}_kept_no_contact"] = int(nc[kept].sum())
+            row[f"{name}_kept"] = int(kept.sum())
+        out[hand] = row
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("filtered", nargs="+", type=Path)
+    ap.add_argument("--top-k", type=int, default=2, help="grasps kept per map")
+    ap.add_argument("--json", type=Path)
+    a = ap.parse_args()
+    summary = summarise([evaluate_file(p, a.top_k) for p in a.filtered])
+    print(json.dumps(summary, indent=1))
+    if a.json:
+        a.json.write_text(json.dumps(summary, indent=1))
+
+
+if __name__ == "__main__":
+    main()
