@@ -19,6 +19,7 @@ from cedex.optimize.quality import GraspQuality, closure_margin, grasp_quality, 
 from cedex.rotations import quat_wxyz_to_matrix
 from cedex.sim.penetration import initial_penetration
 from cedex.tensor_args import TensorArgs
+from cedex.hands.parts import HUMAN_PARTS
 from tests.optimize.test_optimize import Cube, opposing_maps
 
 DIRS = fibonacci_sphere(2048)
@@ -198,6 +199,37 @@ def test_untouched_mapped_parts_of_a_constructed_pose():
     assert qual.untouched_parts.tolist() == [0, 1]
     assert qual.rejected.tolist() == [False, True]
     assert grasp_quality(model, Plane(), both).untouched_parts is None
+
+
+def test_the_rule_counts_rejections_per_map_and_keeps_passing_candidates_first():
+    """Two maps on the cube: thumb/index opposed (every candidate reaches both), and the same with the
+    palm also mapped on the +z face (most candidates leave it away). The file's per-map rejection
+    counts equal the brute-force ones over all candidates, and each map keeps its passing candidates
+    before any rejected one, the rest filled with the fewest parts away."""
+    from tests.optimize.test_optimize import HALF
+
+    model, shape, pts, maps = _allegro_on_cube()
+    contact, part = opposing_maps(pts)
+    top = (pts[:, 2] > HALF * 0.99) & (torch.linalg.norm(pts[:, :2], dim=1) < 0.01)
+    contact[top], part[top] = 1.0, 0.0
+    part[top, HUMAN_PARTS.index("palm")] = 1.0
+    maps = maps + [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5)
+    every = optimize_grasps(model, pts, shape, maps, cfg)
+    pose = _pose_of(model, every)
+    untouched = np.concatenate([_untouched_by_brute_force(model, shape, HandPose(pose.links[k * 12:(k + 1) * 12]),
+                                                          maps[k], cfg) for k in range(2)])
+    assert np.array_equal(every.extra["quality"]["untouched_parts"], untouched)
+    rejected = [int((untouched[k * 12:(k + 1) * 12] > 0).sum()) for k in range(2)]
+    assert every.extra["quality"]["rejected_per_map"].tolist() == rejected
+    assert rejected[0] < rejected[1] and 0 < rejected[1] < 12  # the constructed case has both kinds
+    for k in range(2):  # written in the selection order: passing first, then fewer parts away (too deep: last)
+        u = untouched[k * 12:(k + 1) * 12]
+        deep = every.extra["quality"]["penetration_m"][k * 12:(k + 1) * 12] > cfg.selection_max_penetration
+        assert np.all(np.diff(u[~deep]) >= 0) and np.all(np.diff(deep.astype(int)) >= 0)
+    kept = optimize_grasps(model, pts, shape, maps, cfg.with_(top_k=4))
+    assert np.array_equal(kept.init_index, np.concatenate([every.init_index[k * 12:k * 12 + 4] for k in range(2)]))
+    assert kept.extra["quality"]["rejected_per_map"].tolist() == rejected  # counted over all candidates, not the kept
 
 
 def test_quality_selection_keeps_the_first_of_the_rank():
