@@ -179,6 +179,33 @@ def test_agreement_and_robustness_tables_match_the_columns(dataset_dir):
     assert "Settings recorded: 4 perturbations, wrist shift 0.5 mm,\n   mass ±20 %, seed 0." in text
 
 
+def test_dexgraspbench_table_matches_the_columns(dataset_dir):
+    """The two test families side by side, recounted from the parquet columns; hands without the column have no row."""
+    import numpy as np
+    import pyarrow.parquet as pq
+
+    text = (dataset_dir / "README.md").read_text()
+    t = pq.read_table(dataset_dir / "data" / "gripper2").to_pydict()
+    six, dgb = np.array(t["success"], bool), np.array(t["success_dexgraspbench"], bool)
+    (row,) = _table_rows(text, "<!-- cedex:dexgraspbench -->")
+    assert row[0] == "gripper2"
+    want = [len(six), 100 * six.mean(), 100 * dgb.mean(), 100 * (six & dgb).mean(), (six & ~dgb).sum(), (dgb & ~six).sum()]
+    assert [float(c) for c in row[1:]] == pytest.approx(want, abs=0.05)
+    assert (six & ~dgb).any()  # the fake data makes the two families disagree, so the columns are not copies
+
+
+def test_edited_dexgraspbench_table_fails(copy, capsys):
+    text = (copy / "README.md").read_text()
+    start = text.index("<!-- cedex:dexgraspbench -->")
+    row = next(ln for ln in text[start:].splitlines() if ln.startswith("| gripper2 |"))
+    cells = row.split("|")
+    cells[4] = " 99.9 "  # DexGraspBench success (%)
+    _edit(copy, row, "|".join(cells))
+    rc, err = _check(copy, capsys)
+    assert rc == 1
+    assert "DexGraspBench table: config 'gripper2', column 'DexGraspBench success (%)': the card says 99.9" in err
+
+
 def test_edited_agreement_fails(copy, capsys):
     text = (copy / "README.md").read_text()
     row = next(ln for ln in text.splitlines() if ln.startswith("| gripper2 | strict |"))

@@ -42,8 +42,9 @@ from .columns import (CONTACTS, FORCE_PHASES, GRASPS, MUJOCO, OBJECTS, ROBUSTNES
                       columns_for, parse_shape_text)
 from .metadata import read_cedex_metadata
 from .layout import CARD_NAME, SPLITS, config_shards, other_files, parquet_files, split_pattern
-from .stats import (AGREEMENT_COLUMNS, ALL, NA, ROBUSTNESS_COLUMNS, STAT_COLUMNS, TableRow, dataset_statistics,
-                    engine_agreement, format_stat, robustness_table, size_category, total_grasps)
+from .stats import (AGREEMENT_COLUMNS, ALL, DEXGRASPBENCH_COLUMNS, NA, ROBUSTNESS_COLUMNS, STAT_COLUMNS, TableRow,
+                    dataset_statistics, dexgraspbench_table, engine_agreement, format_stat, robustness_table,
+                    size_category, total_grasps)
 
 log = logging.getLogger(__name__)
 
@@ -344,7 +345,8 @@ def card_context(root: Path, stats_dir: Path | None, *, license: str, pretty_nam
         "stats_begin": STATS_BEGIN,
         "stats_end": STATS_END,
         "tables": {"agreement": _table_context(AGREEMENT_TABLE, engine_agreement(root)),
-                   "robustness": _table_context(ROBUSTNESS_TABLE, robustness_table(root))},
+                   "robustness": _table_context(ROBUSTNESS_TABLE, robustness_table(root)),
+                   "dexgraspbench": _table_context(DEXGRASPBENCH_TABLE, dexgraspbench_table(root))},
         "robustness_settings": _robustness_settings(infos),
         "mujoco_hands": [h.name for h in hands if MUJOCO in h.meta.get("features", [])],
         "robustness_hands": [h.name for h in hands if ROBUSTNESS in h.meta.get("features", [])],
@@ -702,6 +704,8 @@ AGREEMENT_TABLE = CheckedTable("engine agreement table", "<!-- cedex:agreement -
                                ("config", "profile"), AGREEMENT_COLUMNS)
 ROBUSTNESS_TABLE = CheckedTable("robustness table", "<!-- cedex:robustness -->", "<!-- /cedex:robustness -->",
                                 ("config",), ROBUSTNESS_COLUMNS)
+DEXGRASPBENCH_TABLE = CheckedTable("DexGraspBench table", "<!-- cedex:dexgraspbench -->", "<!-- /cedex:dexgraspbench -->",
+                                   ("config",), DEXGRASPBENCH_COLUMNS)
 
 
 def _stat_table_rows(stats) -> list[TableRow]:
@@ -726,4 +730,5 @@ def check_card(root: str | Path) -> list[str]:
     problems += STATS_TABLE.check(card_path, body, _stat_table_rows(stats))
     problems += AGREEMENT_TABLE.check(card_path, body, engine_agreement(root), required=False)
     problems += ROBUSTNESS_TABLE.check(card_path, body, robustness_table(root), required=False)
+    problems += DEXGRASPBENCH_TABLE.check(card_path, body, dexgraspbench_table(root), required=False)
     return problems

@@ -236,6 +236,15 @@ ROBUSTNESS_COLUMNS = (
     ("mean", "mean robustness", 3),
     ("robust_pct", "robustness 1 (%)", 1),
 )
+#: (key, table header, decimals) of the DexGraspBench table: one row per hand config
+DEXGRASPBENCH_COLUMNS = (
+    ("grasps", "grasps", 0),
+    ("sixdir_pct", "six-direction success (%)", 1),
+    ("dexgraspbench_pct", "DexGraspBench success (%)", 1),
+    ("both_pct", "held in both (%)", 1),
+    ("only_sixdir", "held in the six-direction test only", 0),
+    ("only_dexgraspbench", "held in DexGraspBench only", 0),
+)
 #: profile -> (MuJoCo's flag, the agreement column)
 PROFILES = {"reference": ("success_mujoco", "engines_agree"),
             "strict": ("success_strict_mujoco", "engines_agree_strict")}
@@ -307,4 +316,22 @@ def robustness_table(root: str | Path) -> list[TableRow]:
         rows.append(TableRow((config,), {"grasps": len(r), "measured": len(m),
                                           "mean": float(m.mean()) if len(m) else None,
                                           "robust_pct": _pct(int((m >= 1.0).sum()), len(m))}))
+    return rows
+
+
+def dexgraspbench_table(root: str | Path) -> list[TableRow]:
+    """Per hand config with ``success_dexgraspbench``: the two test families side by side on the same grasps,
+    the six-direction test's reference flag (``success``) against DexGraspBench's, and where they part."""
+    root = Path(root)
+    rows = []
+    for config in grasp_configs(root):
+        cols = _column_arrays(root, config, ["success", "success_dexgraspbench"])
+        if cols is None:
+            continue
+        six, dgb = cols["success"].astype(bool), cols["success_dexgraspbench"].astype(bool)
+        g = len(six)
+        rows.append(TableRow((config,), {
+            "grasps": g, "sixdir_pct": _pct(int(six.sum()), g), "dexgraspbench_pct": _pct(int(dgb.sum()), g),
+            "both_pct": _pct(int((six & dgb).sum()), g), "only_sixdir": int((six & ~dgb).sum()),
+            "only_dexgraspbench": int((dgb & ~six).sum())}))
     return rows
