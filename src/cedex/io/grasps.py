@@ -30,28 +30,40 @@ GRASP_DATASETS = ("wrist_pos", "wrist_quat_wxyz", "q", "energy", "contact_index"
 
 
 @dataclass
-class GraspFile:
-    """The arrays of a grasps file (numpy) and its attributes."""
+class Grasps:
+    """The grasp record of docs/design.md's contract: G grasps in the object frame, numpy arrays.
 
-    wrist_pos: np.ndarray
-    wrist_quat_wxyz: np.ndarray
-    q: np.ndarray
-    energy: np.ndarray
-    energy_terms: dict[str, np.ndarray]
-    contact_index: np.ndarray
-    init_index: np.ndarray
-    joint_names: list[str]
-    attrs: dict
-    groups: dict[str, dict[str, np.ndarray]]
+    The one description of these fields: the optimiser's result (:class:`cedex.optimize.optimizer.GraspResult`)
+    and a grasps file read back (:class:`GraspFile`, inside :class:`cedex.io.filtered.FilteredFile` too) extend it.
+    """
+
+    wrist_pos: np.ndarray  # (G, 3)
+    wrist_quat_wxyz: np.ndarray  # (G, 4)
+    q: np.ndarray  # (G, D), the hand spec's joint order
+    energy: np.ndarray  # (G,)
+    energy_terms: dict[str, np.ndarray]  # name -> (G,), unweighted
+    contact_index: np.ndarray  # (G,) the contact map of each grasp
+    init_index: np.ndarray  # (G,) its initial pose
 
     @property
     def count(self) -> int:
         return int(self.wrist_pos.shape[0])
 
 
+@dataclass
+class GraspFile(Grasps):
+    """A grasps file read back: the record, its joints, attributes and groups (``aligned``, ``init``,
+    ``history``, ``quality``, ``all_energy``; ``@name`` entries hold a group's attributes)."""
+
+    joint_names: list[str]
+    attrs: dict
+    groups: dict[str, dict[str, np.ndarray]]
+
+
 def write_grasps(path: str | Path, result, *, hand: str, object_id: str, joint_names, part_names,
                  aligned_contact: np.ndarray, aligned_part: np.ndarray, config: dict, seed: int) -> Path:
-    """Write a :class:`~cedex.optimize.optimizer.GraspResult` atomically, with deterministic bytes."""
+    """Write a :class:`~cedex.optimize.optimizer.GraspResult` (a :class:`Grasps` with the optimiser's initial
+    poses, energy curves and quality tests) atomically, with deterministic bytes."""
     from .. import __version__
 
     f32, i64 = np.float32, np.int64

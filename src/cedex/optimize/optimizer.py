@@ -21,6 +21,7 @@ import torch
 
 from ..align import AlignedMaps
 from ..hands.model import HandModel
+from ..io.grasps import Grasps
 from ..rotations import matrix_to_quat_wxyz, matrix_to_rot6d, rot6d_to_matrix
 from ..seeding import torch_generator
 from .adam import Adam
@@ -56,16 +57,9 @@ PENETRATION_TERMS = {
 
 
 @dataclass
-class GraspResult:
-    """Kept grasps (G = K x top_k) and what produced them; numpy arrays, object frame."""
+class GraspResult(Grasps):
+    """Kept grasps (G = K x top_k, the record of :class:`~cedex.io.grasps.Grasps`) and what produced them."""
 
-    wrist_pos: np.ndarray  # (G, 3)
-    wrist_quat_wxyz: np.ndarray  # (G, 4)
-    q: np.ndarray  # (G, D)
-    energy: np.ndarray  # (G,)
-    energy_terms: dict[str, np.ndarray]  # name -> (G,), unweighted
-    contact_index: np.ndarray  # (G,)
-    init_index: np.ndarray  # (G,)
     init_wrist_pos: np.ndarray  # (M, 3)
     init_wrist_quat_wxyz: np.ndarray  # (M, 4)
     init_q: np.ndarray  # (M, D)
