@@ -19,7 +19,7 @@ from cedex.optimize.quality import GraspQuality, closure_margin, grasp_quality, 
 from cedex.rotations import quat_wxyz_to_matrix
 from cedex.sim.penetration import initial_penetration
 from cedex.tensor_args import TensorArgs
-from cedex.hands.parts import HUMAN_PARTS
+from cedex.human_parts import HUMAN_PARTS
 from tests.optimize.test_optimize import Cube, opposing_maps
 
 DIRS = fibonacci_sphere(2048)
