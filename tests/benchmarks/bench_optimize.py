@@ -57,10 +57,6 @@ def run_one(hand: str, threads: int, device: str, iterations: int, grasps: int, 
     torch.set_num_threads(threads)
     from cedex.align import align_contacts, spec_mapping
     from cedex.hands.model import HandModel
-<<<<<<< HEAD
-=======
-    from cedex.human_parts import HUMAN_PARTS
->>>>>>> issue12b
     from cedex.objects.record import ObjectRecord
     from cedex.optimize.config import OptimizeConfig
     from cedex.optimize.optimizer import optimize_grasps
