@@ -28,7 +28,7 @@ from ..io.atomic import write_text_atomic
 from ..layout import ResultsLayout
 from . import published as P
 from .config import (SETTING_LABELS, TABLE1_SETTINGS, TABLE3_LABELS, TABLE3_SETTINGS,
-                     TABLE4_LABELS, TABLE4_SETTINGS, hand_label)
+                     TABLE4_LABELS, TABLE4_SETTINGS)
 
 TABLES_VERSION = 2
 RATE_KEYS = ("success_rate", "success_rate_strict", "diversity", "joint_diversity", "diversity_mean_over_objects")
