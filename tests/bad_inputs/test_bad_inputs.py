@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from .cases import Bad, Outcome, all_cases, filter_argv, run, stats_argv, verdict
+from .cases import Bad, all_cases, filter_argv, run, stats_argv, verdict
 from .valid import build
 
 CASES = all_cases()
