@@ -14,7 +14,8 @@ import h5py
 import pytest
 import yaml
 
-from .conftest import (README_COMMAND, REPO, RUN_TIMEOUT, copy_tree, differing_results, job_counts, readme_workdir, snakemake, snakemake_env)
+from .conftest import (README_COMMAND, REPO, RUN_TIMEOUT, copy_tree, differing_results, job_counts, readme_workdir,
+                       snakemake, snakemake_env)
 
 pytestmark = pytest.mark.slow
 
