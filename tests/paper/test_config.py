@@ -85,3 +85,11 @@ def test_no_test_objects_and_no_paper_section_is_no_tables():
     """A run whose list has no test objects still builds its DAG (`all`); its plan has no setting."""
     plan = paper_plan({"hands": ["allegro"]}, {"cube_m": "train"})
     assert plan.objects == () and plan.settings == () and plan.timing_hands == ()
+
+
+def test_published_numbers_are_keyed_by_the_tables_settings():
+    """A published number under a name no setting has would silently drop out of its table."""
+    from cedex.paper import published as P
+    from cedex.paper.config import TABLE3_SETTINGS, TABLE4_SETTINGS
+
+    assert set(P.TABLE3) <= set(TABLE3_SETTINGS) and set(P.TABLE4) == set(TABLE4_SETTINGS)

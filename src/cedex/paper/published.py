@@ -25,7 +25,7 @@ AVERAGE_HANDS = ("barrett", "allegro", "shadow")
 #: Table III: success (%) with / without kinematic alignment (only "without" is given)
 TABLE3 = {"agnostic": 27.7}
 #: Table IV: success (%) by physics losses
-TABLE4 = {"physics_none": 30.9, "physics_spf": 86.7, "physics_spf_erf": 87.2, "main": 89.3}
+TABLE4 = {"physics_none": 30.9, "physics_spf": 86.7, "physics_spf_erf": 87.2, "paper": 89.3}
 
 #: speed, as published (each on its own GPU)
 TIMING = [
