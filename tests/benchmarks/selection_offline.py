@@ -8,6 +8,9 @@ object) hold and fail with ``no_contact``, against those that do not, and the su
 ``--top-k`` grasps per map each selection would have kept:
 
 - ``energy``: the lowest energies (the paper's rule);
+- ``depth_then_energy``: deeper than ``selection_max_penetration`` last, then the energy;
+- ``quality_without_step``: the quality order without the mapped-part level and without the
+  penetration step (links in contact alone as the contact score);
 - ``quality_without_rule``: the quality order without the mapped-part level;
 - ``quality``: the quality order with it (the project's default).
 
@@ -51,8 +54,12 @@ def evaluate_file(path: Path, top_k: int) -> dict:
                              t("untouched_parts"))
     without = GraspQuality(with_rule.penetration, with_rule.links_in_contact, with_rule.closure_margin,
                            with_rule.force_closure)
+    deep = (with_rule.penetration > cfg["selection_max_penetration"]).numpy()
+    span = float(np.ptp(g.energy)) + 1.0 if len(g.energy) else 1.0
     keys = {
         "energy": g.energy.astype(np.float64),
+        "depth_then_energy": g.energy.astype(np.float64) + 2.0 * span * deep,
+        "quality_without_step": selection_key(energy, without, cfg["selection_max_penetration"], None).numpy(),
         "quality_without_rule": selection_key(energy, without, cfg["selection_max_penetration"],
                                               cfg["selection_penetration_step"]).numpy(),
         "quality": selection_key(energy, with_rule, cfg["selection_max_penetration"],

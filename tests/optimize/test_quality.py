@@ -214,7 +214,7 @@ def test_the_rule_counts_rejections_per_map_and_keeps_passing_candidates_first()
     contact[top], part[top] = 1.0, 0.0
     part[top, HUMAN_PARTS.index("palm")] = 1.0
     maps = maps + [align_contacts(pts, contact, part, spec_mapping(model.spec))]
-    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5)
+    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5, selection_mapped_parts=True)
     every = optimize_grasps(model, pts, shape, maps, cfg)
     pose = _pose_of(model, every)
     untouched = np.concatenate([_untouched_by_brute_force(model, shape, HandPose(pose.links[k * 12:(k + 1) * 12]),
@@ -230,13 +230,24 @@ def test_the_rule_counts_rejections_per_map_and_keeps_passing_candidates_first()
     kept = optimize_grasps(model, pts, shape, maps, cfg.with_(top_k=4))
     assert np.array_equal(kept.init_index, np.concatenate([every.init_index[k * 12:k * 12 + 4] for k in range(2)]))
     assert kept.extra["quality"]["rejected_per_map"].tolist() == rejected  # counted over all candidates, not the kept
+    # off (the default): the same candidates counted, the order without the mapped-part level
+    off = optimize_grasps(model, pts, shape, maps, cfg.with_(selection_mapped_parts=False))
+    assert off.extra["quality"]["rejected_per_map"].tolist() == rejected
+    q = off.extra["quality"]
+    assert sorted(q["untouched_parts"].tolist()) == sorted(untouched.tolist())  # the same candidates
+    score = q["links_in_contact"] - np.floor(q["penetration_m"] / cfg.selection_penetration_step)
+    for k in range(2):  # written in the order of the other levels alone
+        m = slice(k * 12, (k + 1) * 12)
+        order = np.lexsort((off.energy[m], -score[m], ~q["force_closure"][m].astype(bool),
+                            q["penetration_m"][m] > cfg.selection_max_penetration))
+        assert np.array_equal(order, np.arange(12))
 
 
 def test_quality_selection_keeps_the_first_of_the_rank():
     """The kept grasps are the first top_k of all grasps in the selection order, with the tests
     recomputed here from the written poses; with selection: energy, the lowest energies."""
     model, shape, pts, maps = _allegro_on_cube()
-    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5)
+    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5, selection_mapped_parts=True)
     every = optimize_grasps(model, pts, shape, maps, cfg)
     pose = _pose_of(model, every)
     qual = grasp_quality(model, shape, pose)

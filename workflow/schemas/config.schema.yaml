@@ -237,6 +237,9 @@ properties:
         type: [number, "null"]
         exclusiveMinimum: 0
         description: "m of penetration that count as one hand link fewer in contact (null: links only)"
+      selection_mapped_parts:
+        type: boolean
+        description: "rank grasps that leave a mapped part away from the object last but for depth (off: counted under quality/ only)"
       lr_position: {$ref: "#/$defs/posnum"}
       lr_rotation: {$ref: "#/$defs/posnum"}
       lr_joints: {$ref: "#/$defs/posnum"}

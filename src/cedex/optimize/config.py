@@ -57,6 +57,10 @@ class OptimizeConfig:
     selection_contact_distance: float = 0.003  # m
     selection_friction: float = 1.0
     selection_penetration_step: float | None = 0.002  # m of penetration that count as one link fewer in contact
+    # rank grasps that leave a mapped part away from the object after those that do not (issue 13's rule);
+    # off: on the train-split selection study (docs/paper_results.md) it lowered the kept grasps' success
+    # from 76.7 % to 71.5 % (Barrett, Allegro, Shadow); the counts are recorded under quality/ either way
+    selection_mapped_parts: bool = False
     lr_position: float = 3e-3
     lr_rotation: float = 1e-2
     lr_joints: float = 3e-2

@@ -12,6 +12,7 @@ of :mod:`.quality` first. The contact loss is the aligned one (:mod:`.energies`)
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import math
 from dataclasses import dataclass, field
@@ -425,12 +426,13 @@ def _select(model: HandModel, task: ObjectTask, init, run: Descent, cfg: Optimiz
                                         cfg.contact_threshold)
         quality = grasp_quality(model, task.sdf, pose, cfg.selection_contact_distance, cfg.selection_friction,
                                 mapped=mapped_parts(targets, K * M, len(model.part_names)))
-        key = selection_key(run.energy, quality, cfg.selection_max_penetration, cfg.selection_penetration_step)
+        ranked = quality if cfg.selection_mapped_parts else dataclasses.replace(quality, untouched_parts=None)
+        key = selection_key(run.energy, ranked, cfg.selection_max_penetration, cfg.selection_penetration_step)
         extra = {"quality": quality}
     top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
     sel = (torch.arange(K, device=top.device)[:, None] * M + top).reshape(-1)
     if "quality" in extra:
-        log_rejections(extra["quality"], sel, K, "/".join(map(str, task.seed_keys)))
+        log_rejections(extra["quality"], sel, K, "/".join(map(str, task.seed_keys)), cfg.selection_mapped_parts)
     return GraspResult(
         wrist_pos=_np(run.pos[sel]),
         wrist_quat_wxyz=_np(matrix_to_quat_wxyz(run.rot[sel])),

@@ -151,12 +151,14 @@ def rejected_per_map(quality: GraspQuality, maps: int) -> torch.Tensor:
     return quality.rejected.reshape(maps, -1).sum(1)
 
 
-def log_rejections(quality: GraspQuality, kept: torch.Tensor, maps: int, name: str) -> None:
-    """Log the candidates the mapped-part rule rejected, and the kept grasps among them: a map
-    with fewer passing candidates than ``top_k`` fills its rest with the least-bad rejected ones."""
+def log_rejections(quality: GraspQuality, kept: torch.Tensor, maps: int, name: str, ranked: bool = True) -> None:
+    """Log the candidates the mapped-part rule rejects, and the kept grasps among them: where the rule
+    ranks (``ranked``, ``optimize.selection_mapped_parts``) a map with fewer passing candidates than
+    ``top_k`` fills its rest with the least-bad rejected ones; where it does not, the count is a report."""
     rejected = quality.rejected
-    log.info("%s: the mapped-part rule rejected %d of %d candidates (%d maps); %d of the %d kept grasps fail it",
-             name, int(rejected.sum()), rejected.numel(), maps, int(rejected[kept].sum()), kept.numel())
+    log.info("%s: the mapped-part rule %s %d of %d candidates (%d maps); %d of the %d kept grasps fail it",
+             name, "rejected" if ranked else "would reject (not ranked)", int(rejected.sum()), rejected.numel(),
+             maps, int(rejected[kept].sum()), kept.numel())
 
 
 def _value_and_gradient(sdf, pts: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
