@@ -87,6 +87,13 @@ def test_no_test_objects_and_no_paper_section_is_no_tables():
     assert plan.objects == () and plan.settings == () and plan.timing_hands == ()
 
 
+def test_no_paper_section_is_no_tables_even_with_test_objects():
+    """Without a `paper:` section the run defines no setting's rules (a large list's test objects would
+    otherwise multiply the DAG's rules by the settings); an empty section is every setting."""
+    assert paper_plan({"hands": ["allegro"]}, SPLITS).settings == ()
+    assert paper_plan({"hands": ["allegro"], "paper": {}}, SPLITS).settings == tuple(SETTINGS)
+
+
 def test_published_numbers_are_keyed_by_the_tables_settings():
     """A published number under a name no setting has would silently drop out of its table."""
     from cedex.paper import published as P

@@ -37,8 +37,17 @@ if not PAPER.objects:
 
     rule paper_tables:
         """No objects for the tables: say how to choose them."""
+        log:
+            LAYOUT.log_file("paper_tables", "tables"),
+        benchmark:
+            LAYOUT.benchmark_file("paper_tables", "tables")
         localrule: True
         run:
+            if "paper" not in config:
+                raise WorkflowError(
+                    "config 'paper': missing; the tables run with a paper: section, e.g. "
+                    "snakemake paper_tables --configfile config/paper.yaml (docs/paper_tables.md)"
+                )
             raise WorkflowError(
                 f"config 'paper': the object list {OBJECT_LIST} has no '{PAPER.split}' objects for the tables; "
                 "set paper.split (test | train | all) or paper.objects"

@@ -90,8 +90,8 @@ def _subset(got: Iterable[str] | None, allowed: Iterable[str], field: str, file,
 
 
 def paper_plan(config: Mapping, splits: Mapping[str, str], files: Iterable[str | Path] = ()) -> PaperPlan:
-    """The plan of the run config's ``paper:`` section; ``splits`` maps the object list's ids to their
-    split. A bad key is an InputError naming the config file that sets it."""
+    """The plan of the run config's ``paper:`` section (none: no tables' jobs); ``splits`` maps the object
+    list's ids to their split. A bad key is an InputError naming the config file that sets it."""
     files = list(files)
     paper = dict(config.get("paper") or {})
     hands = tuple(config["hands"])
@@ -100,6 +100,10 @@ def paper_plan(config: Mapping, splits: Mapping[str, str], files: Iterable[str |
         return config_source(files, ["paper", *keys])
 
     split = paper.get("split", "test")
+    if "paper" not in config:  # no `paper:` section: the run has no tables' jobs (a large object list's DAG
+        # would otherwise carry every setting's rules for its test objects); paper_tables says what to add
+        return PaperPlan(settings=(), hands=hands, ablation_hands=hands, objects=(), split=None, overrides={},
+                         timing_hands=())
     if paper.get("objects") is not None:
         objects = _subset(paper["objects"], sorted(splits), "paper.objects", src("objects"), "object ids of the list")
         split = None
