@@ -12,7 +12,6 @@ the dry run plans. A DAG whose jobs are per shard grows in jobs with the shards,
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import re
 import resource
@@ -21,6 +20,8 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+
+from per_process import write_rows  # tests/benchmarks is the script's folder
 
 REPO = Path(__file__).resolve().parents[2]
 
@@ -64,9 +65,7 @@ def main(argv=None) -> int:
             rows.append(row)
             print(f"{n:>7} objects: {row['wall_s']:.1f} s wall, {row['cpu_s']:.1f} CPU s, peak RSS "
                   f"{row['peak_rss_mb']:.0f} MB (the largest child so far), {row['jobs']} jobs", flush=True)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps(rows, indent=2))
-    print(f"wrote {a.out}")
+    write_rows(rows, a.out)
     return 0
 
 

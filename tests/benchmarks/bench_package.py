@@ -23,6 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from per_process import write_rows  # tests/benchmarks is the script's folder
+
 REPO = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(REPO / "tests" / "dataset"))
 
@@ -98,9 +100,7 @@ def main(argv=None) -> int:
                   f"peak RSS {row['peak_rss_mb']:.0f} MB, {row['parquet_files']} parquet files "
                   f"({row['parquet_mb']:.1f} MB)", flush=True)
             shutil.rmtree(root)
-    a.out.parent.mkdir(parents=True, exist_ok=True)
-    a.out.write_text(json.dumps(rows, indent=2))
-    print(f"wrote {a.out}")
+    write_rows(rows, a.out)
     return 0
 
 

@@ -25,6 +25,12 @@ def run_per_hand(script: str, hands: Iterable[str], args: list[str], describe: C
         row = json.loads(proc.stdout.strip().splitlines()[-1])
         rows.append(row)
         print(describe(row), flush=True)
+    return write_rows(rows, out)
+
+
+def write_rows(rows: list[dict], out: str | Path) -> list[dict]:
+    """Write a benchmark's rows as JSON to ``out`` (its folder made) and say where."""
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
     Path(out).write_text(json.dumps(rows, indent=2))
     print(f"wrote {out}")
     return rows

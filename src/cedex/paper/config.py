@@ -89,6 +89,12 @@ def _subset(got: Iterable[str] | None, allowed: Iterable[str], field: str, file,
     return tuple(got)
 
 
+def _no_tables(hands: tuple[str, ...], split: str | None) -> PaperPlan:
+    """The plan of a run without the tables' jobs."""
+    return PaperPlan(settings=(), hands=hands, ablation_hands=hands, objects=(), split=split, overrides={},
+                     timing_hands=())
+
+
 def paper_plan(config: Mapping, splits: Mapping[str, str], files: Iterable[str | Path] = ()) -> PaperPlan:
     """The plan of the run config's ``paper:`` section (none: no tables' jobs); ``splits`` maps the object
     list's ids to their split. A bad key is an InputError naming the config file that sets it."""
@@ -102,8 +108,7 @@ def paper_plan(config: Mapping, splits: Mapping[str, str], files: Iterable[str |
     split = paper.get("split", "test")
     if "paper" not in config:  # no `paper:` section: the run has no tables' jobs (a large object list's DAG
         # would otherwise carry every setting's rules for its test objects); paper_tables says what to add
-        return PaperPlan(settings=(), hands=hands, ablation_hands=hands, objects=(), split=None, overrides={},
-                         timing_hands=())
+        return _no_tables(hands, None)
     if paper.get("objects") is not None:
         objects = _subset(paper["objects"], sorted(splits), "paper.objects", src("objects"), "object ids of the list")
         split = None
@@ -112,8 +117,7 @@ def paper_plan(config: Mapping, splits: Mapping[str, str], files: Iterable[str |
         if not objects and "split" in paper:
             raise InputError(src("split"), "paper.split", "a split with objects in the object list", split)
         if not objects:  # a run without test objects and no `paper:` split: no tables (paper_tables says so)
-            return PaperPlan(settings=(), hands=hands, ablation_hands=hands, objects=(), split=split, overrides={},
-                             timing_hands=())
+            return _no_tables(hands, split)
     settings = _subset(paper.get("settings"), SETTINGS, "paper.settings", src("settings"), "setting names") \
         or tuple(SETTINGS)
     ablation = _subset(paper.get("ablation_hands"), hands, "paper.ablation_hands", src("ablation_hands"),
