@@ -26,7 +26,9 @@ optimize:
   top_k: 2              # T grasps kept per map (the 2 lowest-energy of 4) -> K x T = 8 grasps per hand x object
   iterations: 100       # the paper uses 200; halved to fit 30 minutes on 2 cores (about 24 s per hand x object at 200)
   penetration_iterations: 30
-sim: {}                 # the physics test: the reference protocol (src/cedex/sim/protocol.py);
+sim:                    # the physics test: the reference protocol (src/cedex/sim/protocol.py), in pybullet
+                        # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default; [pybullet] alone saves ~1/4);
+  protocols: [six_direction, dexgraspbench]   # and BODex's DexGraspBench in MuJoCo as a third label set
                         # robustness: {perturbations: 4} adds the robustness label (about 2.9x the physics time)
 audit:
   per_hand: 1           # one (seeded) test object per hand gets a .rrd

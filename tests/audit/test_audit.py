@@ -48,6 +48,7 @@ def test_expected_entities(recordings):
         assert want <= set(ents), want - set(ents)
         assert "Mesh3D:vertex_positions" in ents["/world/object/mesh"]
         assert ("/world/physics/trajectory" in ents) == (hand == "gripper2")  # only gripper2's files record one
+        assert ("/grasp/metrics/success_mujoco" in ents) == (hand == "gripper2")  # and MuJoCo's flags
         assert any(e.startswith("/view/") for e in ents) and "/viewport" in ents  # the blueprint
 
 
@@ -87,3 +88,23 @@ def test_missing_inputs_are_named(fake_tree, tmp_path):
     with pytest.raises(InputError, match=r"filtered/leap/cube_s\.h5"):
         record_audit("leap", "cube_s", results, tmp_path / "x.rrd", progress=False)
     assert not (tmp_path / "x.rrd").exists()
+
+
+def test_the_summary_sets_mujocos_verdict_beside_pybullets(fake_tree):
+    """Each grasp's summary says whether the engines agree, and which one holds where they do not."""
+    from cedex.audit.recording import _mujoco_rows
+    from cedex.io.filtered import read_filtered
+
+    f = read_filtered(fake_tree / "results" / "filtered" / "gripper2" / "cube_s.h5")
+    pb, mj = f.success, f.extras["mujoco/success"]
+    seen = set()
+    for i in range(f.count):
+        rows = "\n".join(_mujoco_rows(i, f, f.directions))
+        assert f"| success in MuJoCo | {bool(mj[i])} (" in rows
+        assert f"{f.extras['mujoco/failure_reason'][i]} / {f.extras['mujoco/strict_failure_reason'][i]}" in rows
+        want = ("agree" if pb[i] == mj[i] else f"disagree: held in {'pybullet' if pb[i] else 'MuJoCo'} only")
+        assert f"the engines {want}" in rows
+        seen.add(bool(pb[i] == mj[i]))
+    assert seen == {True, False}  # the fake file has both cases
+    leap = read_filtered(fake_tree / "results" / "filtered" / "leap" / "cube_s.h5")
+    assert _mujoco_rows(0, leap, leap.directions) == []

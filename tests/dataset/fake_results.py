@@ -111,6 +111,10 @@ def write_filtered(grasps_path: Path, out: Path, rng: np.random.Generator, traje
         own = np.random.default_rng(len(out.stem))  # its own draws: the other files' numbers stay as they were
         extras["mujoco/success"] = success ^ (own.random(G) < 0.4)
         extras["mujoco/success_strict"] = strict ^ (own.random(G) < 0.4)
+        extras["strict/failure_reason"] = np.where(strict, "ok", "force_-x")
+        extras["mujoco/failure_reason"] = np.where(extras["mujoco/success"], "ok", np.where(own.random(G) < 0.5,
+                                                                                           "no_contact", "force_+x"))
+        extras["mujoco/strict_failure_reason"] = np.where(extras["mujoco/success_strict"], "ok", "force_+z")
         extras["robustness"] = np.where(success, own.integers(0, 5, G) / 4, np.nan).astype(np.float32)
         extras["dexgraspbench/success"] = success & (own.random(G) < 0.7)
     return write(

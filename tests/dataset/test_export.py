@@ -265,6 +265,15 @@ def test_stats_stage_reports_the_engines_and_robustness(fake_tree):
     assert e["mujoco_success_rate"] == pytest.approx(mj.mean()) and e["agreement"] == pytest.approx((pb == mj).mean())
     assert e["pybullet_success_rate_strict"] == pytest.approx(pb_s.mean())
     assert e["agreement_strict"] == pytest.approx((pb_s == mj_s).mean())
+    # disagreements by the failing engine's reason: the counts add up to the grasps held in one engine only
+    mj_why = np.concatenate([f.extras["mujoco/failure_reason"] for f in files]).astype(str)
+    pb_why = np.concatenate([f.failure_reason for f in files]).astype(str)
+    d = e["disagreements"]
+    assert sum(d["held_in_pybullet_only"].values()) == int((pb & ~mj).sum()) > 0
+    assert sum(d["held_in_mujoco_only"].values()) == int((mj & ~pb).sum()) > 0
+    assert d["held_in_pybullet_only"].get("no_contact", 0) == int((pb & ~mj & (mj_why == "no_contact")).sum())
+    assert set(d["held_in_mujoco_only"]) == set(pb_why[mj & ~pb])
+    assert sum(e["disagreements_strict"]["held_in_mujoco_only"].values()) == int((mj_s & ~pb_s).sum())
     r = np.concatenate([f.extras["robustness"] for f in files]).astype(np.float64)
     assert stats["robustness"]["measured"] == int(pb.sum()) == np.isfinite(r).sum()
     assert stats["robustness"]["mean"] == pytest.approx(np.nanmean(r))

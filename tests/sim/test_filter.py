@@ -106,9 +106,11 @@ def test_mujoco_results_in_the_filtered_file(pinch_grasps, tmp_path):
     assert f.success.tolist() == [True, False, False] and "pybullet/success" not in x
     assert list(f.attrs["sim_engines"]) == ["pybullet", "mujoco"] and f.attrs["success_rule"] == "pybullet"
     assert f.attrs["sim_engine_mujoco"].startswith("mujoco 4.")
-    # the default runs pybullet alone
+    # both engines are the default; engines [pybullet] runs pybullet alone
+    assert SimConfig().engines == ("pybullet", "mujoco")
     plain = tmp_path / "p.h5"
-    run_filter(HAND, grasps, case.object_path, plain, SimConfig(max_penetration=0.005), urdf=case.urdfs, progress=False)
+    run_filter(HAND, grasps, case.object_path, plain, SimConfig(max_penetration=0.005, engines=("pybullet",)),
+               urdf=case.urdfs, progress=False)
     assert not any(k.startswith("mujoco/") for k in read_filtered(plain).extras)
 
 
@@ -148,7 +150,7 @@ def test_mujoco_same_bytes_twice_and_with_two_workers(pinch_grasps, tmp_path):
 
 @pytest.mark.parametrize("bad, field", [({"engines": ["mujoco"]}, "sim.engines"),
                                         ({"engines": ["pybullet", "physx"]}, "sim.engines"),
-                                        ({"success_rule": "mujoco"}, "sim.success_rule"),
+                                        ({"engines": ["pybullet"], "success_rule": "mujoco"}, "sim.success_rule"),
                                         ({"success_rule": "either"}, "sim.success_rule"),
                                         ({"engines": "mujoco"}, "sim.engines")])
 def test_engine_settings_are_checked(bad, field, tmp_path):

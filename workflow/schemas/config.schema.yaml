@@ -307,7 +307,7 @@ properties:
         uniqueItems: true
         items: {enum: [pybullet, mujoco]}
         contains: {const: pybullet}
-        description: "simulators of the six-direction test (pybullet is the reference; mujoco adds mujoco/* to the filtered files)"
+        description: "simulators of the six-direction test (default both; pybullet is the reference; mujoco adds mujoco/* to the filtered files)"
       success_rule:
         enum: [pybullet, mujoco, both]
         description: "which engine decides success (both: held in both; mujoco needs it in engines)"

@@ -23,9 +23,9 @@ Entities (object frame = rerun's world, metres, +z up; see the recording's READM
   scalars over the ``iteration`` timeline; ``/optimization/current_map``: a bar chart
   of the current grasp's map's mean energy per iteration (visible on any timeline);
 - ``/grasp/metrics/*``: scalars over the ``grasp`` timeline (success, strict success,
-  energy, penetration, largest displacement, displacement per phase as
+  MuJoCo's success where the filtered file has it, energy, penetration, largest displacement, displacement per phase as
   ``displacement_mm/{x_pos,x_neg,...}``); ``/grasp/summary`` a markdown document
-  per grasp; ``/log`` a text log line per grasp; ``/README`` what is where.
+  per grasp (with MuJoCo's verdicts, reasons and displacements beside pybullet's); ``/log`` a text log line per grasp; ``/README`` what is where.
 """
 
 from __future__ import annotations
@@ -88,6 +88,7 @@ def _summary(i: int, f, hand: str, object_id: str, directions, threshold: float,
         "| --- | --- |",
         f"| success | {ok} |",
         f"| success (strict profile) | {bool(f.success_strict[i])} |",
+        *_mujoco_rows(i, f, directions),
         f"| energy | {_fmt(f.grasps.energy[i], digits=5)} |",
         *[f"| energy term `{k}` | {_fmt(v[i], digits=5)} |" for k, v in f.grasps.energy_terms.items()],
         f"| initial penetration (mm) | {_fmt(f.penetration_m[i], 1000, 2)} |",
@@ -104,6 +105,27 @@ def _summary(i: int, f, hand: str, object_id: str, directions, threshold: float,
           for j, n in enumerate(f.grasps.joint_names)],
     ]
     return "\n".join(lines)
+
+
+def _mujoco_rows(i: int, f, directions) -> list[str]:
+    """The second opinion, where the filtered file has MuJoCo's results: its verdicts, reasons and
+    displacements beside pybullet's, so that a disagreement can be read off one grasp's summary."""
+    x = f.extras
+    if "mujoco/success" not in x:
+        return []
+    pb = bool(x.get("pybullet/success", f.success)[i])
+    mj, mj_s = bool(x["mujoco/success"][i]), bool(x["mujoco/success_strict"][i])
+    agree = "the engines agree" if pb == mj else f"the engines disagree: held in {'pybullet' if pb else 'MuJoCo'} only"
+    rows = [f"| success in MuJoCo | {mj} ({agree}) |",
+            f"| success in MuJoCo (strict profile) | {mj_s} |",
+            f"| MuJoCo failure reason (reference / strict) | {x['mujoco/failure_reason'][i]} / "
+            f"{x['mujoco/strict_failure_reason'][i]} |"]
+    if "mujoco/close_displacement_m" in x:
+        rows.append(f"| MuJoCo object motion while closing (mm) | {_fmt(x['mujoco/close_displacement_m'][i], 1000, 2)} |")
+    if "mujoco/displacement_m" in x:
+        rows += [f"| MuJoCo displacement {d} (mm) | {_fmt(x['mujoco/displacement_m'][i, k], 1000, 2)} |"
+                 for k, d in enumerate(directions)]
+    return rows
 
 
 def _readme(hand: str, object_id: str, files: dict, has_trajectory: bool, G: int) -> str:
@@ -254,6 +276,7 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
     metrics = {
         "success": f.success[:G].astype(np.float64),
         "success_strict": f.success_strict[:G].astype(np.float64),
+        **({"success_mujoco": f.extras["mujoco/success"][:G].astype(np.float64)} if "mujoco/success" in f.extras else {}),
         "energy": f.grasps.energy[:G].astype(np.float64),
         "penetration_mm": 1000.0 * f.penetration_m[:G].astype(np.float64),
     }
@@ -289,6 +312,9 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
         rec.set_time(GRASP_TIMELINE, sequence=i)
         ok = bool(f.success[i])
         label = "success" if ok else f"failed: {f.failure_reason[i] or 'unknown'}"
+        if "mujoco/success" in f.extras and bool(f.extras["mujoco/success"][i]) != bool(
+                f.extras.get("pybullet/success", f.success)[i]):
+            label += f" (MuJoCo: {'held' if f.extras['mujoco/success'][i] else f.extras['mujoco/failure_reason'][i]})"
         rec.log("world/grasp/outcome", rr.Boxes3D(centers=[centre], half_sizes=[half], radii=0.0008,
                                                   colors=[SUCCESS_COLOR if ok else FAILURE_COLOR],
                                                   labels=[f"grasp {i}: {label}"]))

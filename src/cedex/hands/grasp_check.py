@@ -71,7 +71,7 @@ def grasp_check(spec_path: str | Path, workdir: str | Path, objects: tuple[str, 
         grasps = workdir / f"{o}.grasps.h5"
         run_optimize(spec, obj, contacts, grasps, opt, progress=False)
         filtered = workdir / f"{o}.filtered.h5"
-        run_filter(spec, grasps, obj, filtered, SimConfig(), progress=False)
+        run_filter(spec, grasps, obj, filtered, SimConfig(engines=("pybullet",)), progress=False)  # pybullet's rate
         with h5py.File(filtered, "r") as f:
             ok, strict = f["success"][()], f["success_strict"][()]
         out.append(GraspCheck(o, len(ok), int(ok.sum()), int(strict.sum()), time.perf_counter() - t0))

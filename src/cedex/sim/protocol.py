@@ -129,7 +129,8 @@ class SimConfig:
     is then the one at that step, and the next phase starts from there (a trajectory
     repeats the resting state over the skipped steps). ``contact_distance`` is the filter stage's
     touch distance for surface coverage. ``engines``: the simulators that run the test
-    (pybullet always, the reference; ``mujoco`` beside it, :mod:`.mujoco_world`);
+    (pybullet always, the reference; ``mujoco`` beside it, :mod:`.mujoco_world`; default both,
+    so every grasp carries a second opinion);
     ``success_rule`` says which decides ``success`` (``both``: held in both).
     ``protocols``: the label sets; ``six_direction`` (always: the contract's) and
     ``dexgraspbench`` (BODex's benchmark in MuJoCo, :mod:`.dexgraspbench`, its own fixed
@@ -160,7 +161,7 @@ class SimConfig:
     settle_steps: int = 10
     settle_tolerance: float = 3e-5
     contact_distance: float = 0.005
-    engines: tuple[str, ...] = ("pybullet",)
+    engines: tuple[str, ...] = ("pybullet", "mujoco")
     success_rule: str = "pybullet"
     protocols: tuple[str, ...] = ("six_direction",)
     mujoco_impratio: float = 100.0

@@ -126,7 +126,8 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
                         "least one successful grasp; mean over objects",
             "penetration_m": "per grasp, max over hand surface points of -SDF of the object at the grasp pose (>= 0)",
             "engines": "the files with MuJoCo's results pooled: each engine's success rate and the share of grasps "
-                       "where the two flags agree, per profile",
+                       "where the two flags agree, per profile; disagreements: grasps held in one engine only, counted "
+                       "by the other engine's failure reason (the phase it fails in)",
             "robustness": "the files with the label pooled: grasps it was measured on (held in pybullet's reference "
                           "test), its mean over them and the share of them with robustness 1",
         },
@@ -136,16 +137,32 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
 
 def _engines(files: list[tuple[Path, FilteredFile]]) -> dict | None:
     """pybullet vs MuJoCo over the files that have MuJoCo's flags (None when none has)."""
-    flags = [fl for _, f in files if (fl := engine_flags(f.success, f.success_strict, f.extras)) is not None]
-    if not flags:
+    with_mj = [(f, fl) for _, f in files if (fl := engine_flags(f.success, f.success_strict, f.extras)) is not None]
+    if not with_mj:
         return None
-    cat = {k: np.concatenate([fl[k] for fl in flags]) for k in flags[0]}
-    out = {"files": len(flags), "n_grasps": int(cat["mujoco"].size)}
+    cat = {k: np.concatenate([fl[k] for _, fl in with_mj]) for k in with_mj[0][1]}
+    # each engine's failure reason per profile (pybullet's reference one is the contract's)
+    reasons = {
+        "pybullet": np.concatenate([np.asarray(f.failure_reason, str) for f, _ in with_mj]),
+        "pybullet_strict": np.concatenate([np.asarray(f.extras["strict/failure_reason"], str) for f, _ in with_mj]),
+        "mujoco": np.concatenate([np.asarray(f.extras["mujoco/failure_reason"], str) for f, _ in with_mj]),
+        "mujoco_strict": np.concatenate([np.asarray(f.extras["mujoco/strict_failure_reason"], str) for f, _ in with_mj]),
+    }
+    out = {"files": len(with_mj), "n_grasps": int(cat["mujoco"].size)}
     for suffix in ("", "_strict"):
         pb, mj = cat["pybullet" + suffix], cat["mujoco" + suffix]
         out.update({f"pybullet_success_rate{suffix}": M.success_rate(pb),
-                    f"mujoco_success_rate{suffix}": M.success_rate(mj), f"agreement{suffix}": M.success_rate(pb == mj)})
+                    f"mujoco_success_rate{suffix}": M.success_rate(mj), f"agreement{suffix}": M.success_rate(pb == mj),
+                    # where they disagree, the failing engine's reason: which phase the other engine's hold fails in
+                    f"disagreements{suffix}": {
+                        "held_in_pybullet_only": _counts(reasons["mujoco" + suffix][pb & ~mj]),
+                        "held_in_mujoco_only": _counts(reasons["pybullet" + suffix][mj & ~pb])}})
     return out
+
+
+def _counts(values: np.ndarray) -> dict[str, int]:
+    names, n = np.unique(values, return_counts=True)
+    return {str(k): int(c) for k, c in zip(names, n)}
 
 
 def _robustness(files: list[tuple[Path, FilteredFile]]) -> dict | None:
