@@ -274,8 +274,11 @@ def test_stats_stage_reports_the_engines_and_robustness(fake_tree):
     assert d["held_in_pybullet_only"].get("no_contact", 0) == int((pb & ~mj & (mj_why == "no_contact")).sum())
     assert set(d["held_in_mujoco_only"]) == set(pb_why[mj & ~pb])
     assert sum(e["disagreements_strict"]["held_in_mujoco_only"].values()) == int((mj_s & ~pb_s).sum())
+    dgb = np.concatenate([f.extras["dexgraspbench/success"] for f in files])
+    assert stats["dexgraspbench"]["n_grasps"] == len(dgb) and stats["dexgraspbench"]["success_rate"] == pytest.approx(dgb.mean())
+    assert stats["dexgraspbench"]["agreement_with_six_direction"] == pytest.approx((dgb == pb).mean())
     r = np.concatenate([f.extras["robustness"] for f in files]).astype(np.float64)
     assert stats["robustness"]["measured"] == int(pb.sum()) == np.isfinite(r).sum()
     assert stats["robustness"]["mean"] == pytest.approx(np.nanmean(r))
     leap = json.loads((fake_tree / "results" / "stats" / "leap.json").read_text())
-    assert "engines" not in leap and "robustness" not in leap
+    assert "engines" not in leap and "robustness" not in leap and "dexgraspbench" not in leap

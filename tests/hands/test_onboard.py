@@ -278,3 +278,33 @@ def test_the_thumb_starts_opposed(hand, joint, lo, hi, tmp_path):
 
 def test_a_thumb_that_only_flexes_gets_no_opposition_start():
     assert onboard(MODELS / "three_finger_turret.urdf").opposition is None  # finger A's axes are parallel
+
+
+def test_primitives_replace_the_meshes_and_keep_the_kinematics_and_parts(hand_urdf_dir, tmp_path):
+    """--primitives: OUT has only fitted boxes and capsules inline (no model file), the same joints, limits,
+    parts and controller as the mesh spec kept beside it, and the same forward kinematics."""
+    import torch
+
+    from cedex.hands.model import HandModel
+
+    urdf = hand_urdf_dir / "barrett_adagrasp" / "model.urdf"
+    out = tmp_path / "bh.yaml"
+    assert main(["hands", "onboard", str(urdf), "--out", str(out), "--primitives", "--no-report"]) == 0
+    mesh = tmp_path / "bh.mesh.yaml"
+    prim, full = load_spec(out), load_spec(mesh)
+    raw = yaml.safe_load(out.read_text())
+    assert "urdf" not in raw["model"] and full.model_path is not None
+    kinds = {g.kind for link in prim.build_tree().links.values() for g in link.collision}
+    assert kinds <= {"box", "capsule"} and "mesh" in {g.kind for link in full.build_tree().links.values()
+                                                       for g in link.collision}
+    assert prim.name == full.name == "bh"
+    assert [(p.name, p.links, p.human) for p in prim.parts] == [(p.name, p.links, p.human) for p in full.parts]
+    assert prim.closing_direction == full.closing_direction
+    a, b = HandModel(prim), HandModel(full)
+    assert a.joint_names == b.joint_names
+    assert torch.equal(a.lower, b.lower) and torch.equal(a.upper, b.upper)
+    g = torch.Generator().manual_seed(0)
+    q = a.lower + (a.upper - a.lower) * torch.rand(5, a.dof, generator=g)
+    pos, rot = torch.zeros(5, 3), torch.eye(3).expand(5, 3, 3)
+    assert a.link_names == b.link_names
+    assert torch.allclose(a.forward(pos, rot, q).links, b.forward(pos, rot, q).links, atol=1e-6)

@@ -52,7 +52,7 @@ def _poses(hand: str, obj: str, G: int):
     return pos, q
 
 
-def _write_filtered(path, grasps, hand, obj, success, strict):
+def _write_filtered(path, grasps, hand, obj, success, strict, extras=None):
     from cedex.io.filtered import write_filtered
     from tests.sim.grasp_files import write_constructed_grasps
 
@@ -62,7 +62,7 @@ def _write_filtered(path, grasps, hand, obj, success, strict):
     reasons = ["ok" if s else ("penetration" if i == 0 else "force_+x") for i, s in enumerate(success)]
     write_filtered(path, grasps, success=np.asarray(success, bool), success_strict=np.asarray(strict, bool),
                    displacement_m=np.full((G, 6), 0.001), q_after_close=q, penetration_m=np.zeros(G),
-                   failure_reason=reasons, attrs={"filter_object_id": obj, "contact_distance": 0.005,
+                   failure_reason=reasons, extras=extras, attrs={"filter_object_id": obj, "contact_distance": 0.005,
                                                   "directions": ["+x", "-x", "+y", "-y", "+z", "-z"]})
 
 
@@ -173,3 +173,37 @@ def test_markdown_states_selection_and_labels_published(built):
         section = md.split(title)[1].split("\n## ")[0]
         assert "Selection of the kept grasps: `selection: energy`" in section
     assert "| SPF + ERF + SRF (all) | `energy` |" in md
+
+
+def test_the_other_label_sets_sit_beside_pybullets(built, tmp_path):
+    """Where a setting's filtered files carry MuJoCo's and DexGraspBench's flags, its per-hand rows and the
+    per-hand markdown table give them beside pybullet's, recomputed here; where none has them, no columns."""
+    spec, L = built
+    mj = {"cube_s": [1, 0, 1, 1], "sphere_s": [0, 0]}
+    mj_s = {"cube_s": [0, 0, 1, 0], "sphere_s": [0, 0]}
+    dgb = {"cube_s": [1, 0, 0, 0], "sphere_s": [1, 1]}
+    for o in OBJECTS:  # allegro's default files rewritten with the extra groups
+        succ, strict = _outcome("default", "allegro", o)
+        path = tmp_path / L.filtered_file("allegro", o, "default")
+        path.unlink()
+        _write_filtered(path, tmp_path / "grasps" / "default" / "allegro" / f"{o}.h5", "allegro", o, succ, strict,
+                        extras={"mujoco/success": np.asarray(mj[o], bool), "mujoco/success_strict": np.asarray(mj_s[o], bool),
+                                "mujoco/failure_reason": np.where(mj[o], "ok", "no_contact"),
+                                "mujoco/strict_failure_reason": np.where(mj_s[o], "ok", "force_+x"),
+                                "strict/failure_reason": np.where(strict, "ok", "force_-x"),
+                                "dexgraspbench/success": np.asarray(dgb[o], bool)})
+    write_tables(spec, L.tables_files(), plots=False)
+    doc = json.loads(open(L.tables_files()["json"]).read())
+    r = doc["table1"]["rows"]["default"]["per_hand"]["allegro"]
+    pb = np.concatenate([_outcome("default", "allegro", o)[0] for o in OBJECTS]).astype(bool)
+    m = np.concatenate([mj[o] for o in OBJECTS]).astype(bool)
+    assert r["success_rate_mujoco"] == pytest.approx(3 / 6) and r["success_rate_strict_mujoco"] == pytest.approx(1 / 6)
+    assert r["engines_agreement"] == pytest.approx((pb == m).mean())
+    assert r["success_rate_dexgraspbench"] == pytest.approx(3 / 6)
+    assert doc["table1"]["rows"]["default"]["per_hand"]["barrett"]["success_rate_mujoco"] is None
+    md = open(L.tables_files()["md"]).read()
+    default_part = md.split("Per hand, CEDex, this project's default")[1].split("\n\n", 2)[1]
+    assert "| MuJoCo six-direction (ref.) | MuJoCo six-direction (strict) | pybullet = MuJoCo (ref.) | DexGraspBench (MuJoCo) |" in default_part
+    assert f"| 50.0 | 16.7 | {100 * (pb == m).mean():.1f} | 50.0 |" in default_part
+    paper_part = md.split("Per hand, CEDex, the paper's method")[1].split("\n\n", 2)[1]
+    assert "MuJoCo" not in paper_part

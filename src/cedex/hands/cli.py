@@ -41,6 +41,9 @@ def register(sub) -> None:
     q.add_argument("--thumb", help="a link or joint of the thumb's chain (default: the chain that opposes the others)")
     q.add_argument("--name", help="hand name (default: from the model file name)")
     q.add_argument("--no-report", action="store_true", help="write the spec only")
+    q.add_argument("--primitives", action="store_true",
+                   help="replace the model's collision meshes by fitted boxes and capsules (cedex hands primitivize); "
+                        "the mesh spec is kept beside it as SPEC.mesh.yaml")
     q.add_argument("--grasp-check", action="store_true",
                    help="the report also runs the method on a sphere and a cube and gives the share of grasps that hold "
                         "(minutes on a CPU core)")
@@ -136,7 +139,18 @@ def _onboard(args) -> int:
 
     try:
         ob = onboard(args.model, wrist_link=args.wrist_link, thumb=args.thumb)
-        out = write_spec(ob, args.out, args.name)
+        if args.primitives:
+            from pathlib import Path
+
+            from .onboard_spec import spec_name, write_primitive_spec
+
+            out = Path(args.out)
+            name = args.name or spec_name(out)  # both files name the hand after OUT
+            mesh = write_spec(ob, out.with_name(out.stem + ".mesh.yaml"), name)
+            fits = write_primitive_spec(mesh, out, name)
+            print(f"{mesh} (the model's meshes); {len(fits)} meshes fitted with primitives in {out}")
+        else:
+            out = write_spec(ob, args.out, args.name)
     except CedexError as e:
         print(f"{args.model}: cannot onboard\n  {e}", file=sys.stderr)
         return 1

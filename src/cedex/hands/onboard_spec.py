@@ -211,3 +211,22 @@ def write_spec(ob: Onboarding, out: str | Path, name: str | None = None) -> Path
     points = round(kept * (first / spacing) ** 2)
     out.write_text(spec_text(ob, out, name, pairs, spacing, points))
     return out
+
+
+def write_primitive_spec(mesh_spec: str | Path, out: str | Path, name: str | None = None) -> dict[str, float]:
+    """Replace the model's mesh shapes by fitted primitives (:mod:`.primitivize`): the spec at ``out``
+    describes the hand inline (kinematics copied exactly, each mesh the box or capsule overlapping
+    its hull best), with every other field of the onboarded ``mesh_spec``. Returns the fits' IoU."""
+    from .primitivize import dump_spec, primitivize_spec
+    from .spec import HandSpec
+
+    mesh_spec, out = Path(mesh_spec), Path(out)
+    data, fits = primitivize_spec(HandSpec.from_yaml(mesh_spec), name)
+    iou = sorted(fits.values())
+    header = (f"# Onboarded by `cedex hands onboard --primitives` from {data.get('reference', mesh_spec.name)}.\n"
+              f"# The onboarded spec with the model's meshes, with the reasons for every value: {mesh_spec.name}.\n"
+              "# Here the kinematics are copied exactly and each collision mesh is replaced by the box or capsule\n"
+              f"# that overlaps its convex hull best: {len(iou)} meshes"
+              + (f", IoU min {iou[0]:.2f}, median {iou[len(iou) // 2]:.2f}" if iou else "") + ".\n")
+    dump_spec(data, out, header)
+    return fits

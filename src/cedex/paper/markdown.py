@@ -53,6 +53,13 @@ def _header(doc: dict) -> list[str]:
     ]
 
 
+#: the label sets beside pybullet's six-direction test: (row key, column name)
+OTHER_LABELS = (("success_rate_mujoco", "MuJoCo six-direction (ref.)"),
+                ("success_rate_strict_mujoco", "MuJoCo six-direction (strict)"),
+                ("engines_agreement", "pybullet = MuJoCo (ref.)"),
+                ("success_rate_dexgraspbench", "DexGraspBench (MuJoCo)"))
+
+
 def _table1(doc: dict) -> list[str]:
     t1 = doc["table1"]
     hands, n = t1["hands"], len(t1["hands"])
@@ -81,13 +88,17 @@ def _table1(doc: dict) -> list[str]:
         L += ["", f"Per hand, {r['label']} ({_selection(r['selection'])}):", ""]
         header = ["Hand", "Objects", "Grasps", "Success (ref.)", "Success (strict)", "Diversity", "Joint diversity",
                   "Diversity (mean over objects)", "Mean penetration (mm)"]
+        # the other label sets side by side, where this setting's files have them
+        others = [(k, name) for k, name in OTHER_LABELS if any(r["per_hand"][h].get(k) is not None for h in hands)]
+        header += [name for _, name in others]
         prow = []
         for h in hands:
             x = r["per_hand"][h]
             pen = None if x["penetration_mean_m"] is None else 1e3 * x["penetration_mean_m"]
             prow.append([hand_label(h), str(x["n_objects"]), str(x["n_grasps"]), _pct(x["success_rate"]),
                          _pct(x["success_rate_strict"]), _num(x["diversity"]), _num(x["joint_diversity"]),
-                         _num(x["diversity_mean_over_objects"]), _num(pen, "{:.2f}")])
+                         _num(x["diversity_mean_over_objects"]), _num(pen, "{:.2f}")]
+                        + [_pct(x.get(k)) for k, _ in others])
         L += _md_table(header, prow)
     return L
 

@@ -85,6 +85,11 @@ def hand_setting_row(hand: str, filtered_paths: list[str]) -> dict:
         "diversity_mean_over_objects": (s.get("diversity_mean_over_objects") or {}).get("all"),
         "penetration_mean_m": (s.get("penetration_m") or {}).get("mean"),
         "failure_reasons": s.get("failure_reasons", {}),
+        # the other label sets, where the setting's filtered files have them (None otherwise)
+        "success_rate_mujoco": (s.get("engines") or {}).get("mujoco_success_rate"),
+        "success_rate_strict_mujoco": (s.get("engines") or {}).get("mujoco_success_rate_strict"),
+        "engines_agreement": (s.get("engines") or {}).get("agreement"),
+        "success_rate_dexgraspbench": (s.get("dexgraspbench") or {}).get("success_rate"),
     }
 
 

@@ -91,7 +91,7 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
         }
     success = np.concatenate([f.success for _, f in files])
     strict = np.concatenate([f.success_strict for _, f in files])
-    extra = {"engines": _engines(files), "robustness": _robustness(files)}
+    extra = {"engines": _engines(files), "robustness": _robustness(files), "dexgraspbench": _dexgraspbench(files)}
     pooled = M.pooled_diversity(sets, joint_names, ddof)
     ref = reference_success(hand)
     out = {
@@ -128,6 +128,8 @@ def hand_stats(hand: str, filtered_paths, ddof: int = 1) -> dict:
             "engines": "the files with MuJoCo's results pooled: each engine's success rate and the share of grasps "
                        "where the two flags agree, per profile; disagreements: grasps held in one engine only, counted "
                        "by the other engine's failure reason (the phase it fails in)",
+            "dexgraspbench": "the files with DexGraspBench's label pooled (MuJoCo, BODex's protocol): its success rate and "
+                             "the share of grasps where it equals pybullet's six-direction reference flag",
             "robustness": "the files with the label pooled: grasps it was measured on (held in pybullet's reference "
                           "test), its mean over them and the share of them with robustness 1",
         },
@@ -163,6 +165,17 @@ def _engines(files: list[tuple[Path, FilteredFile]]) -> dict | None:
 def _counts(values: np.ndarray) -> dict[str, int]:
     names, n = np.unique(values, return_counts=True)
     return {str(k): int(c) for k, c in zip(names, n)}
+
+
+def _dexgraspbench(files: list[tuple[Path, FilteredFile]]) -> dict | None:
+    """DexGraspBench's label beside the six-direction test's (pybullet reference) over the files that have it."""
+    both = [(np.asarray(f.extras.get("pybullet/success", f.success), bool), np.asarray(f.extras["dexgraspbench/success"], bool))
+            for _, f in files if "dexgraspbench/success" in f.extras]
+    if not both:
+        return None
+    six, dgb = (np.concatenate(x) for x in zip(*both))
+    return {"files": len(both), "n_grasps": int(dgb.size), "success_rate": M.success_rate(dgb),
+            "agreement_with_six_direction": M.success_rate(six == dgb)}
 
 
 def _robustness(files: list[tuple[Path, FilteredFile]]) -> dict | None:
