@@ -2,6 +2,7 @@
 
     python tests/benchmarks/onboard_success.py [--set builtin|real] [--hands barrett allegro ...]
         [--objects N | --only OBJ ...] [--folder results/bench/onboard] [--cores 2] [--out results/bench/onboard_builtin.json]
+        [--pybullet-only]
 
 Two runs of the one workflow (``snakemake <folder>/<variant>/stats/summary.json``), the same
 config, seed, sizes and hand names, on the train objects of ``config/objects.tsv`` only (the first
@@ -83,10 +84,13 @@ def hands_of(variant: str, which: str, hands: list[str], folder: Path) -> dict[s
     return {h: str(REPO / REAL[h][0]) if variant == "handwritten" else str(REAL[h][1]) for h in hands}
 
 
-def run_variant(variant: str, hands: dict, objects: Path, folder: Path, cores: int) -> dict:
+def run_variant(variant: str, hands: dict, objects: Path, folder: Path, cores: int, pybullet_only: bool) -> dict:
     results = folder / variant
     overlay = folder / f"{variant}.yaml"
-    overlay.write_text(json.dumps({"results": str(results), "objects": str(objects), "hands": hands}, indent=1))
+    cfg = {"results": str(results), "objects": str(objects), "hands": hands}
+    if pybullet_only:  # the acceptance compares pybullet's labels; MuJoCo's are a second opinion
+        cfg["sim"] = {"engines": ["pybullet"], "protocols": ["six_direction"]}
+    overlay.write_text(json.dumps(cfg, indent=1))
     env = {**os.environ, "XDG_CACHE_HOME": str(REPO / ".cache"), "HF_HOME": str(REPO / ".cache" / "huggingface")}
     target = results / "stats" / "summary.json"
     cmd = ["snakemake", "--cores", str(cores), "--configfile", str(overlay), "--rerun-incomplete", str(target)]
@@ -104,13 +108,15 @@ def main(argv=None) -> int:
     ap.add_argument("--folder", type=Path, default=REPO / "results" / "bench" / "onboard")
     ap.add_argument("--cores", type=int, default=2)
     ap.add_argument("--out", type=Path)
+    ap.add_argument("--pybullet-only", action="store_true",
+                    help="run pybullet's six-direction test alone (no MuJoCo, no DexGraspBench): faster")
     a = ap.parse_args(argv)
     hands = a.hands or (list(BUILTIN) if a.set == "builtin" else list(REAL))
     if a.set == "real" and not ASSETS.is_dir():
         raise SystemExit(f"the real URDFs are not here: {ASSETS}")
     folder = (a.folder / a.set).resolve()
     objects = train_objects(a.objects, a.only, folder)
-    stats = {v: run_variant(v, hands_of(v, a.set, hands, folder), objects, folder, a.cores)
+    stats = {v: run_variant(v, hands_of(v, a.set, hands, folder), objects, folder, a.cores, a.pybullet_only)
              for v in ("handwritten", "onboarded")}
     rows = []
     for h in hands:

@@ -57,7 +57,7 @@ class ResultsTree:
     def hands(self) -> list[str]:
         """Hands that have a ``filtered/{hand}/`` folder, sorted."""
         d = self.root / "filtered"
-        return sorted(p.name for p in d.iterdir() if p.is_dir()) if d.is_dir() else []
+        return sorted(p.name for p in d.iterdir() if p.is_dir() and not p.name.startswith(".")) if d.is_dir() else []
 
 
 def read_objects(object_list: str | Path) -> list[ObjectRow]:
