@@ -74,6 +74,28 @@ def test_object_alone_moves_as_f_equals_ma(profile, pinch_cases):
     np.testing.assert_allclose(out.displacement_m, free_displacements(cfg, prof), rtol=1e-6)
 
 
+def test_a_blown_up_object_is_unstable(pinch_cases):
+    """A speed limit below the free object's speed flags the run as blown up (``unstable``); a non-finite
+    or too fast velocity component, linear or angular, is blown, a slow one is not."""
+    case = pinch_cases(PINCH_HANDS[0])
+    with _world(case, SimConfig(max_linear_speed=0.05)) as w:
+        out = run_six_direction(w, FAR, np.array([0, 0, 0, 1.0]), case.pinch.q, w.config.reference)
+    assert not out.success and out.failure_reason == "unstable"
+    cfg = SimConfig()
+    with _world(case, cfg) as w:
+        w.reset(FAR, np.array([0, 0, 0, 1.0]), np.zeros(len(w._qadr)), np.zeros(len(w._qadr)), cfg.reference)
+        v = w.data.qvel[w._vadr:w._vadr + 6]
+        assert not w.blown()
+        for k, value in [(0, np.nan), (4, np.inf), (2, -np.inf), (1, 1.01 * cfg.max_linear_speed),
+                         (5, 1.01 * cfg.max_angular_speed)]:
+            v[:] = 0.0
+            v[k] = value
+            assert w.blown(), (k, value)
+        v[:] = 0.0
+        v[0], v[3] = 0.99 * cfg.max_linear_speed, -0.99 * cfg.max_angular_speed
+        assert not w.blown()
+
+
 def test_drives_close_at_the_reference_rate(pinch_cases):
     """Free fingers (hand far from the object) approach q_close about as exp(-t k/d)."""
     case = pinch_cases(PINCH_HANDS[0])

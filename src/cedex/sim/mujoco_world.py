@@ -181,20 +181,20 @@ class MujocoWorld:
     def step(self, force: np.ndarray | None = None) -> int:
         """One control step: ``substeps`` physics steps with the world-frame force (N) at the COM; returns their
         number (``force_substeps`` and ``force_solver_iterations`` are pybullet's)."""
-        f = np.zeros(3) if force is None else np.asarray(force, dtype=np.float64)
-        self.data.xfrc_applied[self.obj, :3] = f
-        self.data.xfrc_applied[self.obj, 3:] = 0.0
-        for _ in range(self.config.substeps):
-            self.mj.mj_step(self.model, self.data)
+        xfrc = self.data.xfrc_applied[self.obj]
+        xfrc[:] = 0.0
+        if force is not None:
+            xfrc[:3] = force
+        self.mj.mj_step(self.model, self.data, nstep=self.config.substeps)
         return self.config.substeps
 
     def blown(self) -> bool:
         """Non-finite object velocity, or faster than the config's limits."""
-        v = self.data.qvel[self._vadr:self._vadr + 6]
-        if not np.all(np.isfinite(v)):
-            return True
+        vx, vy, vz, wx, wy, wz = self.data.qvel[self._vadr:self._vadr + 6].tolist()  # plain floats: every step
         cfg = self.config
-        return float(v[:3] @ v[:3]) > cfg.max_linear_speed ** 2 or float(v[3:] @ v[3:]) > cfg.max_angular_speed ** 2
+        # a NaN or infinite component makes its squared speed NaN or inf, and fails the comparison
+        return not (vx * vx + vy * vy + vz * vz <= cfg.max_linear_speed ** 2
+                    and wx * wx + wy * wy + wz * wz <= cfg.max_angular_speed ** 2)
 
     def object_position(self) -> np.ndarray:
         """The object frame's origin (3,) in the world (= the initial object frame): the free joint's
