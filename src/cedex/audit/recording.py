@@ -39,6 +39,7 @@ import numpy as np
 
 from ..errors import InputError
 from ..io.atomic import atomic_path
+from ..io.filtered import engine_flags
 from .blueprint import GRASP_TIMELINE, ITERATION_TIMELINE, audit_blueprint
 from .colors import (FAILURE_COLOR, OBJECT_COLOR, SKIPPED_COLOR, SUCCESS_COLOR, annotation_context, contact_colors,
                      part_class_ids, part_palette)
@@ -111,10 +112,10 @@ def _mujoco_rows(i: int, f, directions) -> list[str]:
     """The second opinion, where the filtered file has MuJoCo's results: its verdicts, reasons and
     displacements beside pybullet's, so that a disagreement can be read off one grasp's summary."""
     x = f.extras
-    if "mujoco/success" not in x:
+    flags = engine_flags(f.success, f.success_strict, x)
+    if flags is None:
         return []
-    pb = bool(x.get("pybullet/success", f.success)[i])
-    mj, mj_s = bool(x["mujoco/success"][i]), bool(x["mujoco/success_strict"][i])
+    pb, mj, mj_s = (bool(flags[k][i]) for k in ("pybullet", "mujoco", "mujoco_strict"))
     agree = "the engines agree" if pb == mj else f"the engines disagree: held in {'pybullet' if pb else 'MuJoCo'} only"
     rows = [f"| success in MuJoCo | {mj} ({agree}) |",
             f"| success in MuJoCo (strict profile) | {mj_s} |",
@@ -273,10 +274,11 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
         rec.send_columns(path, indexes=idx, columns=rr.Transform3D.columns(
             translation=poses[:, li, :3, 3], mat3x3=poses[:, li, :3, :3]))
     # metrics over the grasp index
+    flags = engine_flags(f.success, f.success_strict, f.extras)  # both engines' flags, or None without MuJoCo's
     metrics = {
         "success": f.success[:G].astype(np.float64),
         "success_strict": f.success_strict[:G].astype(np.float64),
-        **({"success_mujoco": f.extras["mujoco/success"][:G].astype(np.float64)} if "mujoco/success" in f.extras else {}),
+        **({"success_mujoco": flags["mujoco"][:G].astype(np.float64)} if flags is not None else {}),
         "energy": f.grasps.energy[:G].astype(np.float64),
         "penetration_mm": 1000.0 * f.penetration_m[:G].astype(np.float64),
     }
@@ -312,9 +314,8 @@ def _log_grasps(rec, model, record, maps, f, aligned, history, G, directions, th
         rec.set_time(GRASP_TIMELINE, sequence=i)
         ok = bool(f.success[i])
         label = "success" if ok else f"failed: {f.failure_reason[i] or 'unknown'}"
-        if "mujoco/success" in f.extras and bool(f.extras["mujoco/success"][i]) != bool(
-                f.extras.get("pybullet/success", f.success)[i]):
-            label += f" (MuJoCo: {'held' if f.extras['mujoco/success'][i] else f.extras['mujoco/failure_reason'][i]})"
+        if flags is not None and flags["mujoco"][i] != flags["pybullet"][i]:
+            label += f" (MuJoCo: {'held' if flags['mujoco'][i] else f.extras['mujoco/failure_reason'][i]})"
         rec.log("world/grasp/outcome", rr.Boxes3D(centers=[centre], half_sizes=[half], radii=0.0008,
                                                   colors=[SUCCESS_COLOR if ok else FAILURE_COLOR],
                                                   labels=[f"grasp {i}: {label}"]))

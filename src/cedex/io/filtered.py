@@ -101,14 +101,21 @@ class FilteredFile:
         return {k[len(prefix):]: v for k, v in self.extras.items() if k.startswith(prefix)}
 
 
+def pybullet_flags(success: np.ndarray, success_strict: np.ndarray, extras: dict) -> tuple[np.ndarray, np.ndarray]:
+    """pybullet's reference and strict flags (G,) bool: the contract's ``success`` / ``success_strict``, or
+    ``pybullet/success*`` where ``success_rule`` made those another engine's."""
+    return (np.asarray(extras.get("pybullet/success", success), bool),
+            np.asarray(extras.get("pybullet/success_strict", success_strict), bool))
+
+
 def engine_flags(success: np.ndarray, success_strict: np.ndarray, extras: dict) -> dict[str, np.ndarray] | None:
     """Both engines' flags of a filtered file with the ``mujoco/`` group (None without it): ``pybullet``,
     ``pybullet_strict``, ``mujoco``, ``mujoco_strict``, (G,) bool each. pybullet's are the contract's
     ``success`` / ``success_strict``, or ``pybullet/success*`` where ``success_rule`` made those another engine's."""
     if "mujoco/success" not in extras:
         return None
-    return {"pybullet": np.asarray(extras.get("pybullet/success", success), bool),
-            "pybullet_strict": np.asarray(extras.get("pybullet/success_strict", success_strict), bool),
+    pb, pb_strict = pybullet_flags(success, success_strict, extras)
+    return {"pybullet": pb, "pybullet_strict": pb_strict,
             "mujoco": np.asarray(extras["mujoco/success"], bool),
             "mujoco_strict": np.asarray(extras["mujoco/success_strict"], bool)}
 

@@ -13,7 +13,7 @@ import numpy as np
 from .. import metrics as M
 from ..errors import InputError
 from ..io.atomic import write_text_atomic
-from ..io.filtered import FilteredFile, engine_flags, read_filtered
+from ..io.filtered import FilteredFile, engine_flags, pybullet_flags, read_filtered
 from ..io.grasps import GraspKeys
 from .reference import SOURCE, reference_success
 
@@ -169,7 +169,7 @@ def _counts(values: np.ndarray) -> dict[str, int]:
 
 def _dexgraspbench(files: list[tuple[Path, FilteredFile]]) -> dict | None:
     """DexGraspBench's label beside the six-direction test's (pybullet reference) over the files that have it."""
-    both = [(np.asarray(f.extras.get("pybullet/success", f.success), bool), np.asarray(f.extras["dexgraspbench/success"], bool))
+    both = [(pybullet_flags(f.success, f.success_strict, f.extras)[0], np.asarray(f.extras["dexgraspbench/success"], bool))
             for _, f in files if "dexgraspbench/success" in f.extras]
     if not both:
         return None
