@@ -27,7 +27,8 @@ optimize:
   iterations: 100       # the paper uses 200; halved to fit 30 minutes on 2 cores (about 24 s per hand x object at 200)
   penetration_iterations: 30
 sim:                    # the physics test: the reference protocol (src/cedex/sim/protocol.py), in pybullet
-                        # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default; [pybullet] alone saves ~1/4);
+                        # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default); pybullet's six-direction test
+                        # alone took 886 instead of 1328 filter job-s and 19.0 instead of 22.1 min in the default run;
   protocols: [six_direction, dexgraspbench]   # and BODex's DexGraspBench in MuJoCo as a third label set
                         # robustness: {perturbations: 4} adds the robustness label (about 2.9x the physics time)
 audit:
