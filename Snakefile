@@ -59,11 +59,12 @@ onerror:
 rule all:
     default_target: True
     input:
-        # every stage's files are products (deleting one reruns its job and what depends on it)
-        object_files(),
-        contact_files(),
-        grasps_files(),
-        filtered_files(),
+        # every stage's shard manifests: the per-object files they list are products (deleting one
+        # removes its manifest when the DAG is built, so its job and what depends on it rerun)
+        object_manifests(),
+        contact_manifests(),
+        grasps_manifests(),
+        filtered_manifests(),
         hand_urdfs(),
         hand_stats_files(),
         stats_summary_files(),

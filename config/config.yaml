@@ -10,7 +10,7 @@ hands:
   - allegro
   - shadow
   - robotiq3f
-shard_size: 4        # objects per ingest / optimize / filter job
+shard_size: 4        # objects per ingest / optimize / filter job (larger for lists of over 4 x max_shards objects)
 threads:
   optimize: 1
   filter: 1

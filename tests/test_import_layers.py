@@ -13,7 +13,7 @@ import cedex
 
 ROOT = Path(cedex.__file__).parent
 #: what cedex.io may import besides itself: modules that import no other cedex module
-GROUND_FLOOR = {"cedex", "cedex.errors", "cedex.human_parts"}
+GROUND_FLOOR = {"cedex", "cedex.errors", "cedex.human_parts", "cedex.digest"}
 
 
 def _module_name(path: Path, root: Path) -> str:

@@ -115,6 +115,12 @@ def test_hand_stats_summary_and_plots(tmp_path):
     first = out.read_bytes()
     assert main(["stats", "hand", "--hand", "toyhand", "--out", str(out), str(b), str(a)]) == 0
     assert out.read_bytes() == first  # same inputs (any order), same bytes
+    from cedex.io.manifest import write_manifest
+
+    m = tmp_path / "shards" / "filtered" / "toyhand" / "s00000.json"  # a filter shard's manifest lists them
+    write_manifest(m, [str(a), str(b)], stage="filtered", shard="s00000")
+    assert main(["stats", "hand", "--hand", "toyhand", "--out", str(out), str(m)]) == 0
+    assert out.read_bytes() == first
     # a second hand with the paper's reference number, then the summary and its plots
     out2 = tmp_path / "stats" / "allegro.json"
     assert main(["stats", "hand", "--hand", "allegro", "--out", str(out2), str(b)]) == 0

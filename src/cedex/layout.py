@@ -10,6 +10,8 @@ A *setting* is a level of its own (the paper's tables: docs/paper_tables.md)::
     {results}/paper/{setting}/filtered/{hand}/{object}.h5
     {results}/paper/{setting}/config/optimize.yaml           that setting's optimiser settings
     {results}/paper/timing/{hand}.json, tables.md, tables.json, plots/
+    {results}/shards/{stage}/[{hand}/]{shard}.json           a shard job's manifest (cedex.io.manifest)
+    {results}/paper/{setting}/shards/{stage}/{hand}/{shard}.json
 
 Paths are strings joined with '/' (what Snakemake takes). Ground floor: the standard library only.
 """
@@ -50,6 +52,15 @@ class ResultsLayout:
 
     def filtered_file(self, hand: str, object_id: str, setting: str | None = None) -> str:
         return f"{self.base(setting)}/filtered/{hand}/{object_id}.h5"
+
+    def manifest(self, stage: str, shard: str, hand: str | None = None, setting: str | None = None) -> str:
+        """The manifest of a shard job (the files it wrote; cedex.io.manifest): ``stage`` is the folder
+        of its per-object files (objects, contacts, human_contacts, grasps, filtered)."""
+        return f"{self.base(setting)}/shards/{stage}/" + ("" if hand is None else f"{hand}/") + f"{shard}.json"
+
+    def manifest_roots(self) -> list[str]:
+        """The folders that hold manifests: the run's and every setting's (``paper/*/shards``)."""
+        return [f"{self.root}/shards", f"{self.paper_dir()}"]
 
     def stage_config(self, stage: str, setting: str | None = None) -> str:
         """The settings file a stage's CLI reads (written by the workflow from the run's config)."""
@@ -92,6 +103,6 @@ class ResultsLayout:
 
 
 def job_name(stage: str, hand: str, shard: str, setting: str | None = None) -> str:
-    """The rule name of a shard job: ``optimize_allegro_s00000`` (default run) or
-    ``optimize_allegro_s00000_paper`` (setting ``paper`` of the tables)."""
+    """The name of one shard job (its shard cache folder): ``filter_allegro_s00000`` (default run)
+    or ``filter_allegro_s00000_paper`` (setting ``paper`` of the tables)."""
     return f"{stage}_{hand}_{shard}" + ("" if setting is None else f"_{setting}")

@@ -1,6 +1,6 @@
 """Benchmark the DAG build against the number of objects: ``snakemake -n all`` on a synthetic list.
 
-    python tests/benchmarks/bench_dag.py [--sizes 2000 10000] [--out results/bench/dag.json]
+    python tests/benchmarks/bench_dag.py [--sizes 2000 10000] [--shard-size 4] [--out results/bench/dag.json]
 
 Writes an object list of N rows (ids ``obj000000``..., every row the built-in ``cube_s`` mesh,
 half train and half test) and a config overlay that points the default run at it (its own
@@ -26,14 +26,16 @@ from per_process import write_rows  # tests/benchmarks is the script's folder
 REPO = Path(__file__).resolve().parents[2]
 
 
-def write_inputs(folder: Path, n: int) -> Path:
-    """The object list and the config overlay for ``n`` objects; returns the overlay."""
+def write_inputs(folder: Path, n: int, shard_size: int | None = None) -> Path:
+    """The object list and the config overlay for ``n`` objects (and ``shard_size``, else the
+    default config's); returns the overlay."""
     rows = ["object_id\tpath\tunit\tsplit"]
     rows += [f"obj{i:06d}\tbuiltin:cube_s\tm\t{'train' if i % 2 else 'test'}" for i in range(n)]
     objects = folder / f"objects_{n}.tsv"
     objects.write_text("\n".join(rows) + "\n")
     overlay = folder / f"dag_{n}.yaml"
-    overlay.write_text(f"objects: {objects}\nresults: {folder / f'results_{n}'}\n")
+    overlay.write_text(f"objects: {objects}\nresults: {folder / f'results_{n}'}\n"
+                       + (f"shard_size: {shard_size}\n" if shard_size else ""))
     return overlay
 
 
@@ -56,14 +58,15 @@ def dry_run(overlay: Path) -> dict:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--sizes", type=int, nargs="+", default=[2000, 10000])
+    ap.add_argument("--shard-size", type=int, help="objects per shard (default: the default config's)")
     ap.add_argument("--out", type=Path, default=REPO / "results" / "bench" / "dag.json")
     a = ap.parse_args(argv)
     rows = []
     with tempfile.TemporaryDirectory(prefix="cedex-bench-dag-") as tmp:
         for n in a.sizes:
-            row = {"objects": n, **dry_run(write_inputs(Path(tmp), n))}
+            row = {"objects": n, "shard_size": a.shard_size or "default", **dry_run(write_inputs(Path(tmp), n, a.shard_size))}
             rows.append(row)
-            print(f"{n:>7} objects: {row['wall_s']:.1f} s wall, {row['cpu_s']:.1f} CPU s, peak RSS "
+            print(f"{n:>7} objects, shard_size {row['shard_size']}: {row['wall_s']:.1f} s wall, {row['cpu_s']:.1f} CPU s, peak RSS "
                   f"{row['peak_rss_mb']:.0f} MB (the largest child so far), {row['jobs']} jobs", flush=True)
     write_rows(rows, a.out)
     return 0

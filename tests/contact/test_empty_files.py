@@ -36,6 +36,14 @@ def test_empty_file_round_trips_and_is_skipped(dataset_dir, tmp_path, tiny_confi
     assert empty == ["nothing_held"]
     assert sorted(o.object_id for o in objs) == sorted(read_human_contacts(f).object_id for f in files)
     assert all(o.n_maps > 0 for o in objs)
+    # the workflow passes the human-synthesis shards' manifests: their .h5 files, not their reports
+    from cedex.io.manifest import write_manifest
+
+    report = tmp_path / "report.json"
+    report.write_text("{}")
+    m = tmp_path / "shards" / "human_contacts" / "s00000.json"
+    write_manifest(m, [*(str(tmp_path / f.name) for f in files), str(report)], stage="human_contacts", shard="s00000")
+    assert expand_data_args([m]) == sorted(tmp_path / f.name for f in files)
 
 
 def test_training_counts_objects_without_maps(dataset_dir, tmp_path, tiny_config_file):

@@ -4,6 +4,7 @@ stage dataclasses, the default DAG and the linter (dry runs: seconds each)."""
 from __future__ import annotations
 
 import dataclasses
+import re
 import shutil
 
 import pytest
@@ -36,9 +37,19 @@ def _failing_dry_run(wd):
 def test_tiny_config_dry_run(tmp_path):
     wd = _tiny(tmp_path)
     jobs = job_counts(snakemake(wd, "-n", "all").stdout)
-    assert sum(n for r, n in jobs.items() if r.startswith("sample_contacts_")) == 2  # 2 shards
+    assert jobs["sample_contacts"] == 2  # 2 shards
     assert jobs["train_contact"] == 1 and jobs["audit"] == 2
-    assert sum(n for r, n in jobs.items() if r.startswith("optimize_")) == 2 * 2  # 2 hands x 2 shards
+    assert jobs["optimize"] == 2 * 2  # 2 hands x 2 shards
+
+
+def test_max_shards_grows_the_shards_instead_of_the_jobs(tmp_path):
+    """3 objects (tiny list), shard_size 2: 2 shards; max_shards 1: one shard of all 3 objects."""
+    jobs = job_counts(snakemake(_tiny(tmp_path / "a"), "-n", "all").stdout)
+    assert jobs["prepare_objects"] == jobs["sample_contacts"] == 2 and jobs["optimize"] == 4
+    out = snakemake(_tiny(tmp_path / "b", max_shards=1), "-n", "-p", "all").stdout
+    jobs = job_counts(out)
+    assert jobs["prepare_objects"] == jobs["sample_contacts"] == 1 and jobs["optimize"] == jobs["filter"] == 2
+    assert re.search(r"--only \S+ \S+ \S+ --force", out)  # the one shard ingests all 3 objects
 
 
 @pytest.mark.parametrize("key, value, message", [
@@ -159,9 +170,8 @@ def test_default_config_dag(tmp_path):
     hands, size = cfg["hands"], cfg["shard_size"]
     assert hands == ["barrett", "allegro", "shadow", "robotiq3f"]
     shards = -(-28 // size)
-    assert sum(n for r, n in jobs.items() if r.startswith("sample_contacts_")) == shards
-    assert sum(n for r, n in jobs.items() if r.startswith("optimize_")) == len(hands) * shards
-    assert sum(n for r, n in jobs.items() if r.startswith("filter_")) == len(hands) * shards
+    assert jobs["sample_contacts"] == jobs["prepare_objects"] == shards
+    assert jobs["optimize"] == jobs["filter"] == len(hands) * shards
     assert jobs["package"] == 1 and jobs["audit"] == len(hands) * cfg["audit"]["per_hand"]
 
 
@@ -178,7 +188,8 @@ def test_a_hand_given_as_a_urdf_is_onboarded_by_a_rule(tmp_path):
     out = snakemake(wd, "-n", "-p", "all").stdout
     jobs = job_counts(out)
     assert jobs["onboard_hand"] == 1
-    assert sum(n for r, n in jobs.items() if r.startswith("optimize_fivefinger")) == 2
+    assert jobs["optimize"] == 2 * 2  # 2 hands x 2 shards
+    assert len(re.findall(r"output: results/shards/grasps/fivefinger/s\d{5}\.json$", out, re.M)) == 2
     assert "cedex hands onboard" in out and "results/hands/fivefinger/fivefinger.yaml" in out
     assert "--hand results/hands/fivefinger/fivefinger.yaml" in out
 

@@ -120,10 +120,10 @@ def test_deleting_one_filtered_file_reruns_only_its_job_and_dependents(tiny_run,
     (wd / "results" / "filtered" / hand / f"{obj}.h5").unlink()
     p = snakemake(wd, "-n", "all")
     jobs = job_counts(p.stdout)
-    filt = [r for r in jobs if r.startswith("filter_")]
-    assert len(filt) == 1 and jobs[filt[0]] == 1 and filt[0].startswith(f"filter_{hand}_s"), jobs
-    assert {r: n for r, n in jobs.items() if not r.startswith("filter_")} == {
-        "stats_hand": 1, "stats_summary": 1, "package": 1, "audit": 1, "all": 1}, jobs
+    assert jobs == {"filter": 1, "stats_hand": 1, "stats_summary": 1, "package": 1, "audit": 1, "all": 1}, jobs
+    shard = OBJECTS.index(obj) // CONFIG["shard_size"]
+    assert f"output: results/shards/filtered/{hand}/s{shard:05d}.json" in p.stdout  # the object's shard
+    assert "that shard's job runs again" in p.stderr  # its manifest no longer held
     assert f"output: results/stats/{hand}.json" in p.stdout
     assert f"output: results/audit/{hand}/{obj}.rrd" in p.stdout
 

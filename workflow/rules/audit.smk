@@ -5,10 +5,11 @@
 
 rule audit:
     input:
-        obj=f"{RESULTS}/objects/{{object}}.h5",
-        contacts=f"{RESULTS}/contacts/{{object}}.h5",
-        grasps=f"{RESULTS}/grasps/{{hand}}/{{object}}.h5",
-        filtered=f"{RESULTS}/filtered/{{hand}}/{{object}}.h5",
+        # the manifests of the object's shard (the files of every stage the recording reads)
+        obj=lambda wildcards: manifest("objects", SHARD_OF[wildcards.object]),
+        contacts=lambda wildcards: manifest("contacts", SHARD_OF[wildcards.object]),
+        grasps=lambda wildcards: manifest("grasps", SHARD_OF[wildcards.object], wildcards.hand),
+        filtered=lambda wildcards: manifest("filtered", SHARD_OF[wildcards.object], wildcards.hand),
     output:
         f"{RESULTS}/audit/{{hand}}/{{object}}.rrd",
     log:
@@ -17,7 +18,7 @@ rule audit:
         f"{BENCHMARKS}/audit/{{hand}}/{{object}}.tsv"
     params:
         hand=lambda wildcards: hand_arg(wildcards.hand),
-        results=lambda wildcards, input: str(Path(input.obj).parent.parent),
+        results=lambda wildcards, input: str(Path(input[0]).parents[2]),  # results/shards/objects/sNNNNN.json
         max_grasps=f"--max-grasps {AUDIT['max_grasps']}" if "max_grasps" in AUDIT else "",
     threads: 1
     resources:

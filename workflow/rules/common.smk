@@ -1,6 +1,7 @@
 # Config validation, the object list, shards and input functions shared by every rule.
 import os
 import shlex
+import sys
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
@@ -64,10 +65,14 @@ DEVICE = str(config.get("device", "cpu"))
 USES_GPU = DEVICE.startswith("cuda")
 THREADS = {"optimize": 1, "filter": 1, "human": 1, "contact_train": 1, "contact_sample": 1, **config.get("threads", {})}
 
-# Shards: the sorted object list cut into runs of `shard_size` objects; one optimize and one
-# filter job per hand x shard (and one ingest job per shard), so 10^5 objects do not become
-# 10^6 Snakemake jobs.
-SHARD_SIZE = int(config.get("shard_size", 8))
+# Shards: the sorted object list cut into runs of `shard_size` objects; one job per stage (and
+# hand) x shard, whose declared output is the shard's manifest (cedex.io.manifest), not its
+# per-object files: Snakemake's DAG then holds a few files per shard, so 10^5 objects do not
+# become 10^6 files to track. The jobs still write one file per object at the layout's paths.
+# At most `max_shards` shards: Snakemake spends a few ms per job building the DAG (measured:
+# tests/benchmarks/bench_dag.py), so 10^5 objects in shards of 4 would be 250 000 jobs.
+MAX_SHARDS = int(config.get("max_shards", 2000))
+SHARD_SIZE = max(int(config.get("shard_size", 8)), -(-len(OBJECT_IDS) // MAX_SHARDS))
 
 
 def _shards(ids, size):
@@ -79,16 +84,20 @@ def _shards(ids, size):
 
 SHARDS = _shards(OBJECT_IDS, SHARD_SIZE)
 SHARD_OF = {o: s for s, objs in SHARDS.items() for o in objs}
+TRAIN_SHARDS = {s: [o for o in objs if o in TRAIN_SET] for s, objs in SHARDS.items()}
+TRAIN_SHARDS = {s: objs for s, objs in TRAIN_SHARDS.items() if objs}
 
 
 wildcard_constraints:
     object="[A-Za-z0-9_.-]+",
     hand="|".join(HANDS),
     stage="optimize|sim|human|contact",
+    shard=r"s[0-9]+",
 
 
 # ---------------------------------------------------------------------------- paths
 # The one results layout (cedex.layout), shared with the Python code (dataset build, paper tables).
+from cedex.io.manifest import remove_stale_manifests
 from cedex.layout import ResultsLayout, job_name
 
 LAYOUT = ResultsLayout(RESULTS)
@@ -98,24 +107,36 @@ grasps_file = LAYOUT.grasps_file  # (hand, object, setting=None)
 filtered_file = LAYOUT.filtered_file  # (hand, object, setting=None)
 human_contact_file = LAYOUT.human_contact_file
 human_report_file = LAYOUT.human_report_file
+manifest = LAYOUT.manifest  # (stage, shard, hand=None, setting=None): what a shard job declares
 shard_cache = LAYOUT.shard_cache  # (job): a shard job's finished objects, restored by its rerun
 stage_config = LAYOUT.stage_config  # (stage, setting=None): the settings file a stage's CLI reads
 
-
-def object_files():
-    return [object_file(o) for o in OBJECT_IDS]
-
-
-def contact_files():
-    return [contact_file(o) for o in OBJECT_IDS]
-
-
-def grasps_files(hand=None):
-    return [grasps_file(h, o) for h in ([hand] if hand else HANDS) for o in OBJECT_IDS]
+# A manifest whose per-object files went missing (deleted by hand) or changed size no longer
+# holds: removing it here, before the DAG is built, makes Snakemake rerun that shard's job and
+# what depends on it, as it would for a deleted output. Only the main Snakemake process does it
+# (a cluster job's own Snakemake parses this file too, and must not walk the whole results tree).
+if workflow.is_main_process:
+    for _m, _why in remove_stale_manifests(LAYOUT.manifest_roots()):
+        print(f"{_m}: {_why}; that shard's job runs again", file=sys.stderr)
 
 
-def filtered_files(hand=None):
-    return [filtered_file(h, o) for h in ([hand] if hand else HANDS) for o in OBJECT_IDS]
+def object_manifests(objs=None):
+    """The object-ingest manifests of the run's shards holding ``objs`` (all shards by default)."""
+    shards = SHARDS if objs is None else sorted({SHARD_OF[o] for o in objs})
+    return [manifest("objects", s) for s in shards]
+
+
+def contact_manifests(objs=None):
+    shards = SHARDS if objs is None else sorted({SHARD_OF[o] for o in objs})
+    return [manifest("contacts", s) for s in shards]
+
+
+def grasps_manifests(hand=None):
+    return [manifest("grasps", s, h) for h in ([hand] if hand else HANDS) for s in SHARDS]
+
+
+def filtered_manifests(hand=None):
+    return [manifest("filtered", s, h) for h in ([hand] if hand else HANDS) for s in SHARDS]
 
 
 def hand_urdfs():
@@ -194,13 +215,14 @@ def ingest_args():
 
 
 # ---------------------------------------------------------------------------- shard jobs
-def _mesh_files(objs):
-    """The mesh files of these objects that are files (builtin: primitives are not)."""
-    return [OBJECTS[o].resolved for o in objs if Path(OBJECTS[o].resolved).is_file()]
+def shard_meshes(wildcards):
+    """The mesh files of a shard's objects that are files (builtin: primitives are not)."""
+    return [OBJECTS[o].resolved for o in SHARDS[wildcards.shard] if Path(OBJECTS[o].resolved).is_file()]
 
 
-def _rows(objs):
-    return [[o, OBJECTS[o].path, OBJECTS[o].unit, OBJECTS[o].scale] for o in objs]
+def shard_rows(wildcards):
+    """A shard's object-list rows (a changed path, unit or scale reruns the shard: params trigger)."""
+    return [[o, OBJECTS[o].path, OBJECTS[o].unit, OBJECTS[o].scale] for o in SHARDS[wildcards.shard]]
 
 
 # ---------------------------------------------------------------------------- stage settings
@@ -248,7 +270,7 @@ def contact_training_inputs(wildcards):
         return [f"{RESULTS}/contact_model/synthetic"]
     if not TRAIN_OBJECTS:
         raise WorkflowError("contact.checkpoint: trained needs at least one object with split 'train'")
-    return [human_contact_file(o) for o in TRAIN_OBJECTS]
+    return [manifest("human_contacts", s) for s in TRAIN_SHARDS]
 
 
 # ---------------------------------------------------------------------------- audit sample
@@ -300,8 +322,9 @@ def trajectory_objects(hand, objects):
     return [o for o in objects if (hand, o) in AUDIT_PAIRS]
 
 
-def _trajectory_flag(hand, objs):
-    t = trajectory_objects(hand, objs)
+def trajectory_flag(hand, objs, setting=None):
+    """`--trajectory OUT...` for the audited objects of a default-run filter shard ('' otherwise)."""
+    t = trajectory_objects(hand, objs) if setting is None else []
     return " ".join(["--trajectory", *(filtered_file(hand, o) for o in t)]) if t else ""
 
 
@@ -346,6 +369,27 @@ except CedexError as e:
 PAPER_SHARDS = _shards(list(PAPER.objects), SHARD_SIZE)
 # the optimize and filter rules' job sets: (setting, hands, shards); None is the default run
 JOB_SETS = [(None, HANDS, SHARDS), *((s, PAPER.hands_of(s), PAPER_SHARDS) for s in PAPER.settings)]
+# the wildcard of the optimize and filter rules' setting: None (the default run's rule) or the
+# settings of the tables (the `_paper` rule, results/paper/{setting}/...)
+SETTING_WILDCARDS = [None, *(["{setting}"] if PAPER.settings else [])]
+if PAPER.settings:
+
+    wildcard_constraints:
+        setting="|".join(PAPER.settings),
+
+
+
+def _setting(wildcards):
+    return getattr(wildcards, "setting", None)
+
+
+def shard_objects(wildcards):
+    """The objects of a job's shard: a run shard, or a shard of the tables' objects (a setting's job)."""
+    return (SHARDS if _setting(wildcards) is None else PAPER_SHARDS)[wildcards.shard]
+
+
+def shard_rule_name(stage, setting):
+    return stage if setting is None else f"{stage}_paper"
 
 
 def all_cores(wildcards):
@@ -356,8 +400,8 @@ def all_cores(wildcards):
         return 1
 
 
-def paper_filtered_files():
-    return [filtered_file(h, o, s) for s in PAPER.settings for h in PAPER.hands_of(s) for o in PAPER.objects]
+def paper_filtered_manifests():
+    return [manifest("filtered", sh, h, s) for s in PAPER.settings for h in PAPER.hands_of(s) for sh in PAPER_SHARDS]
 
 
 def paper_tables_spec():

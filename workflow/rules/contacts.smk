@@ -1,5 +1,5 @@
 # Human contact maps: K maps per object sampled from the contact CVAE (`cedex contact sample`,
-# one job per shard).
+# one job per shard, its declared output the shard's manifest).
 # The checkpoint is config contact.checkpoint: `shipped` (the package's default.pt), `trained`
 # (trained here: human grasps on the train objects -> `cedex contact train`, or constructed
 # synthetic maps with contact.train_data: synthetic) or a checkpoint path.
@@ -23,39 +23,34 @@ rule stage_config:
         "../scripts/stage_config.py"
 
 
-for _shard, _objs in SHARDS.items():
-    _train = [o for o in _objs if o in TRAIN_SET]
-    if not _train:
-        continue
-
-    rule:
-        """Human-hand grasps on the train objects of a shard -> their human contact files, in one
-        process (the hand models are built once per shard)."""
-        name:
-            f"human_synthesize_{_shard}"
-        input:
-            objs=[object_file(o) for o in _train],
-            settings=stage_config("human"),
-        output:
-            contacts=[human_contact_file(o) for o in _train],
-            reports=[human_report_file(o) for o in _train],
-        log:
-            f"{LOGS}/human_synthesize/{_shard}.log",
-        benchmark:
-            f"{BENCHMARKS}/human_synthesize/{_shard}.tsv"
-        params:
-            seed=SEED,
-            script=str(SCRIPTS / "shard.py"),
-            cache=shard_cache(f"human_synthesize_{_shard}"),
-        threads: THREADS["human"]
-        resources:
-            **stage_resources("human", mem_mb=3000, runtime=60 * len(_train)),
-        conda:
-            "../envs/cedex.yaml"
-        shell:
-            "python {params.script} human --config {input.settings} --seed {params.seed} --workers {threads} "
-            "--threads 1 --cache {params.cache} --object {input.objs} --out {output.contacts} "
-            "--report {output.reports} > {log} 2>&1"
+rule human_synthesize:
+    """Human-hand grasps on the train objects of a shard -> their human contact files, in one
+    process (the hand models are built once per shard)."""
+    input:
+        objs=lambda wildcards: object_manifests(TRAIN_SHARDS[wildcards.shard]),
+        settings=stage_config("human"),
+    output:
+        manifest("human_contacts", "{shard}"),
+    log:
+        f"{LOGS}/human_synthesize/{{shard}}.log",
+    benchmark:
+        f"{BENCHMARKS}/human_synthesize/{{shard}}.tsv"
+    params:
+        seed=SEED,
+        script=str(SCRIPTS / "shard.py"),
+        objs=lambda wildcards: [object_file(o) for o in TRAIN_SHARDS[wildcards.shard]],
+        contacts=lambda wildcards: [human_contact_file(o) for o in TRAIN_SHARDS[wildcards.shard]],
+        reports=lambda wildcards: [human_report_file(o) for o in TRAIN_SHARDS[wildcards.shard]],
+        cache=lambda wildcards: shard_cache(f"human_synthesize_{wildcards.shard}"),
+    threads: THREADS["human"]
+    resources:
+        **stage_resources("human", mem_mb=3000, runtime=60 * SHARD_SIZE),
+    conda:
+        "../envs/cedex.yaml"
+    shell:
+        "python {params.script} human --config {input.settings} --seed {params.seed} --workers {threads} "
+        "--threads 1 --cache {params.cache} --object {params.objs} --out {params.contacts} "
+        "--report {params.reports} --manifest {output} > {log} 2>&1"
 
 
 rule contact_synthetic:
@@ -105,31 +100,30 @@ rule train_contact:
         "--threads {threads} --no-progress --log {log.training} > {log.run} 2>&1"
 
 
-for _shard, _objs in SHARDS.items():
-
-    rule:
-        """K human contact maps of each object of the shard from the CVAE (`cedex contact sample`)."""
-        name:
-            f"sample_contacts_{_shard}"
-        input:
-            objects=[object_file(o) for o in _objs],
-            checkpoint=checkpoint_input,
-        output:
-            [contact_file(o) for o in _objs],
-        log:
-            f"{LOGS}/sample_contacts/{_shard}.log",
-        benchmark:
-            f"{BENCHMARKS}/sample_contacts/{_shard}.tsv"
-        params:
-            k=CONTACT_MAPS,
-            seed=SEED,
-            script=str(SCRIPTS / "shard.py"),
-            cache=shard_cache(f"sample_contacts_{_shard}"),
-        threads: THREADS["contact_sample"]
-        resources:
-            **stage_resources("contact_sample", mem_mb=2000, runtime=10 + len(_objs)),
-        conda:
-            "../envs/cedex.yaml"
-        shell:
-            "python {params.script} contacts --checkpoint {input.checkpoint} -k {params.k} --seed {params.seed} "
-            "--threads {threads} --cache {params.cache} --object {input.objects} --out {output} > {log} 2>&1"
+rule sample_contacts:
+    """K human contact maps of each object of the shard from the CVAE (`cedex contact sample`)."""
+    input:
+        objects=lambda wildcards: object_manifests(SHARDS[wildcards.shard]),
+        checkpoint=checkpoint_input,
+    output:
+        manifest("contacts", "{shard}"),
+    log:
+        f"{LOGS}/sample_contacts/{{shard}}.log",
+    benchmark:
+        f"{BENCHMARKS}/sample_contacts/{{shard}}.tsv"
+    params:
+        k=CONTACT_MAPS,
+        seed=SEED,
+        script=str(SCRIPTS / "shard.py"),
+        objects=lambda wildcards: [object_file(o) for o in SHARDS[wildcards.shard]],
+        outs=lambda wildcards: [contact_file(o) for o in SHARDS[wildcards.shard]],
+        cache=lambda wildcards: shard_cache(f"sample_contacts_{wildcards.shard}"),
+    threads: THREADS["contact_sample"]
+    resources:
+        **stage_resources("contact_sample", mem_mb=2000, runtime=10 + SHARD_SIZE),
+    conda:
+        "../envs/cedex.yaml"
+    shell:
+        "python {params.script} contacts --checkpoint {input.checkpoint} -k {params.k} --seed {params.seed} "
+        "--threads {threads} --cache {params.cache} --object {params.objects} --out {params.outs} "
+        "--manifest {output} > {log} 2>&1"

@@ -4,10 +4,10 @@
 
 rule package:
     input:
-        objects=object_files(),
-        contacts=contact_files(),
-        grasps=grasps_files(),
-        filtered=filtered_files(),
+        objects=object_manifests(),
+        contacts=contact_manifests(),
+        grasps=grasps_manifests(),
+        filtered=filtered_manifests(),
         stats=hand_stats_files(),
         summary=stats_summary_files(),
         object_list=OBJECT_LIST,
@@ -21,7 +21,7 @@ rule package:
     benchmark:
         f"{BENCHMARKS}/package/package.tsv"
     params:
-        results=lambda wildcards, input: str(Path(input.objects[0]).parent.parent),
+        results=lambda wildcards, input: str(Path(input[0]).parents[2]),  # results/shards/objects/sNNNNN.json
         dataset=lambda wildcards, output: str(Path(output.card).parent),
         stats=lambda wildcards, input: str(Path(input.summary[0]).parent),
         hands=" ".join(HANDS),

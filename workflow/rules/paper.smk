@@ -1,6 +1,6 @@
 # The paper's tables (docs/paper_tables.md): `snakemake --cores N paper_tables`; not part of `all`.
-# Every setting of config `paper.settings` (cedex.paper.config.SETTINGS) runs the optimize and
-# filter rules of optimize.smk / filter.smk (JOB_SETS, common.smk) on the tables' objects under
+# Every setting of config `paper.settings` (cedex.paper.config.SETTINGS) runs the optimize_paper and
+# filter_paper rules of optimize.smk / filter.smk (JOB_SETS, common.smk) on the tables' objects under
 # results/paper/{setting}/, on the run's object files and contact maps (shared by every setting).
 # A setting's optimiser settings are its own file, results/paper/{setting}/config/optimize.yaml:
 # changing one setting's overrides (config paper.overrides.{setting}) rewrites that file only, and
@@ -61,8 +61,8 @@ else:
         input:
             spec=hand_spec_input,
             settings=stage_config("optimize", PAPER.timing_setting()),
-            object=object_file(PAPER.objects[0]),
-            contacts=contact_file(PAPER.objects[0]),
+            objects=object_manifests(PAPER.objects[:1]),
+            contacts=contact_manifests(PAPER.objects[:1]),
         output:
             LAYOUT.timing_file("{hand}"),
         log:
@@ -70,6 +70,8 @@ else:
         params:
             hand=lambda wildcards: hand_arg(wildcards.hand),
             grasps=PAPER.timing_grasps,
+            object=object_file(PAPER.objects[0]),
+            contacts=contact_file(PAPER.objects[0]),
             torch_threads=PAPER.timing_threads,
         threads: all_cores
         resources:
@@ -78,7 +80,7 @@ else:
             "../envs/cedex.yaml"
         shell:
             "OMP_NUM_THREADS={params.torch_threads} MKL_NUM_THREADS={params.torch_threads} python -m cedex.paper.timing "
-            "--hand {params.hand} --object {input.object} --contacts {input.contacts} --config {input.settings} "
+            "--hand {params.hand} --object {params.object} --contacts {params.contacts} --config {input.settings} "
             "--grasps {params.grasps} --threads {params.torch_threads} > {output} 2> {log}"
 
 
@@ -86,7 +88,7 @@ else:
         """Tables I, III, IV and the timing table from every setting's filtered files (cedex.paper.tables)."""
         input:
             settings=[stage_config("optimize", s) for s in PAPER.settings],
-            filtered=paper_filtered_files(),
+            filtered=paper_filtered_manifests(),
             timing=[LAYOUT.timing_file(h) for h in PAPER.timing_hands],
         output:
             **LAYOUT.tables_files(),

@@ -1,10 +1,11 @@
-# Statistics: success (reference and strict profiles) and diversity per hand, a summary over
-# hands with the paper's numbers beside them, and plots.
+# Statistics: success (reference and strict profiles) and diversity per hand (from the hand's
+# filter manifests: `cedex stats hand` reads the files they list), a summary over hands with the
+# paper's numbers beside them, and plots.
 
 
 rule stats_hand:
     input:
-        lambda wildcards: filtered_files(wildcards.hand),
+        lambda wildcards: filtered_manifests(wildcards.hand),
     output:
         f"{RESULTS}/stats/{{hand}}.json",
     log:

@@ -66,7 +66,13 @@ properties:
   shard_size:
     $ref: "#/$defs/posint"
     default: 8
-    description: objects per ingest, optimize and filter job
+    description: objects per ingest, optimize and filter job (at least; see max_shards)
+  max_shards:
+    $ref: "#/$defs/posint"
+    default: 2000
+    description: >-
+      at most this many shards: a longer object list gets shards of ceil(objects / max_shards)
+      objects, so the DAG's jobs (about 10 per shard) stay few enough to build in about a minute
   threads:
     type: object
     additionalProperties: false

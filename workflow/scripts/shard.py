@@ -8,6 +8,12 @@
         --object O1.h5 O2.h5 --grasps G1.h5 G2.h5 --out F1.h5 F2.h5
     python shard.py human --config CFG --seed S [--workers N] \
         --object O1.h5 O2.h5 --out H1.h5 H2.h5 --report R1.json R2.json
+    python shard.py manifest --manifest M.json --out F1.h5 F2.h5
+
+With ``--manifest M.json`` (results/shards/{stage}/[{hand}/]{shard}.json, cedex.io.manifest) the
+job writes, once every object has finished, the manifest of its outputs: the one file the
+workflow declares for the shard. The ``manifest`` stage only writes that manifest (of files
+another command wrote: the object ingest).
 
 The i-th object goes with the i-th contacts/grasps file and the i-th output. For contacts,
 filter and human each object is exactly one `cedex contact sample` / `cedex filter` /
@@ -35,7 +41,7 @@ import time
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("stage", choices=("contacts", "optimize", "filter", "human"))
+    p.add_argument("stage", choices=("contacts", "optimize", "filter", "human", "manifest"))
     p.add_argument("--hand", help="optimize, filter: built-in hand name or spec file")
     p.add_argument("--config", help="optimize, filter: the stage's settings YAML")
     p.add_argument("--checkpoint", help="contacts: the CVAE checkpoint")
@@ -45,13 +51,21 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int, default=1, help="filter: physics worker processes")
     p.add_argument("--trajectory", nargs="*", default=[], metavar="OUT",
                    help="filter: outputs whose physics test also records the trajectory")
-    p.add_argument("--object", nargs="+", required=True, help="object files")
+    p.add_argument("--object", nargs="+", default=[], help="object files")
     p.add_argument("--contacts", nargs="+", help="optimize: contact files")
     p.add_argument("--grasps", nargs="+", help="filter: grasps files")
     p.add_argument("--out", nargs="+", required=True, help="output files")
     p.add_argument("--report", nargs="+", help="human: the attempt/pass/keep counts of each object (JSON)")
     p.add_argument("--cache", help="folder that keeps finished objects across a failed job (cedex.shard_cache)")
+    p.add_argument("--manifest", help="the shard's manifest, written once every output exists (cedex.io.manifest)")
     args = p.parse_args(argv)
+
+    if args.stage == "manifest":
+        if not args.manifest:
+            p.error("manifest: --manifest is required")
+        return _write_manifest(args.manifest, args.out)
+    if not args.object:
+        p.error(f"{args.stage}: --object is required")
 
     if args.stage == "contacts":
         if not (args.checkpoint and args.k):
@@ -75,9 +89,10 @@ def main(argv=None) -> int:
     from cedex.shard_cache import ShardCache, entry_key
 
     if args.stage == "optimize":
-        return _call(cedex, ["optimize", "--hand", args.hand, "--object", *args.object, "--contacts", *second,
-                             "--out", *args.out, "--config", args.config, "--threads", str(args.threads),
-                             "--no-progress"], "1/1", f"{len(args.out)} grasps files")
+        rc = _call(cedex, ["optimize", "--hand", args.hand, "--object", *args.object, "--contacts", *second,
+                           "--out", *args.out, "--config", args.config, "--threads", str(args.threads),
+                           "--no-progress"], "1/1", f"{len(args.out)} grasps files")
+        return rc or _write_manifest(args.manifest, args.out)
     cache = ShardCache(args.cache) if args.cache else None
     keys, failed = [], []
     n = len(args.out)
@@ -116,6 +131,27 @@ def main(argv=None) -> int:
         return 1
     if cache is not None:
         cache.forget(keys)
+    return _write_manifest(args.manifest, [*args.out, *(args.report or [])])
+
+
+def _write_manifest(path: str | None, files: list[str]) -> int:
+    """The shard's manifest of ``files`` (none without ``--manifest``); its stage and shard are
+    read from its path, ``.../shards/{stage}/[{hand}/]{shard}.json``."""
+    if not path:
+        return 0
+    from pathlib import Path
+
+    from cedex.errors import CedexError
+    from cedex.io.manifest import write_manifest
+
+    parts = Path(path).parts
+    stage = parts[len(parts) - 1 - parts[::-1].index("shards") + 1] if "shards" in parts else "?"
+    try:
+        write_manifest(path, files, stage=stage, shard=Path(path).stem)
+    except CedexError as e:
+        print(f"error: {e}", file=sys.stderr, flush=True)
+        return 1
+    print(f"manifest {path}: {len(files)} files", flush=True)
     return 0
 
 

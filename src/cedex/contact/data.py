@@ -41,11 +41,16 @@ class ObjectMaps:
 
 
 def expand_data_args(items: Sequence[str | Path]) -> list[Path]:
-    """Directories (their ``*.h5``), files and glob patterns -> sorted unique files."""
+    """Directories (their ``*.h5``), files, shard manifests (their ``*.h5``: cedex.io.manifest) and glob
+    patterns -> sorted unique files."""
+    from ..io.manifest import is_manifest, read_manifest
+
     out: set[Path] = set()
     for it in items:
         p = Path(it)
-        if p.is_dir():
+        if is_manifest(p):
+            out.update(Path(f) for f in read_manifest(p) if f.endswith(".h5"))
+        elif p.is_dir():
             found = sorted(p.glob("*.h5"))
             if not found:
                 raise InputError(p, None, "a folder holding human contact files (*.h5)", "none found")

@@ -13,7 +13,9 @@ def register(sub) -> None:
     h.add_argument("--hand", required=True, help="hand name (recorded in the JSON)")
     h.add_argument("--out", required=True, help="output JSON (results/stats/{hand}.json)")
     h.add_argument("--ddof", type=int, default=1, help="delta degrees of freedom of the diversity std (default 1: sample std)")
-    h.add_argument("filtered", nargs="+", help="filtered files (results/filtered/{hand}/*.h5)")
+    h.add_argument("filtered", nargs="+",
+                   help="filtered files (results/filtered/{hand}/*.h5), or the shard manifests that list them "
+                        "(results/shards/filtered/{hand}/*.json)")
     h.set_defaults(func=_hand)
 
     s = ssub.add_parser("summary", help="summary over hands, and plots")
@@ -25,9 +27,10 @@ def register(sub) -> None:
 
 
 def _hand(args) -> int:
+    from ..io.manifest import expand_manifests
     from .hand import write_hand_stats
 
-    write_hand_stats(args.hand, args.filtered, args.out, ddof=args.ddof)
+    write_hand_stats(args.hand, expand_manifests(args.filtered), args.out, ddof=args.ddof)
     print(args.out)
     return 0
 

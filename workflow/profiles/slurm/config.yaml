@@ -18,10 +18,10 @@ default-resources:
   runtime: 60                         # minutes
   cpus_per_task: 1
 # per-rule overrides; the rules declare threads, mem_mb, runtime (and gpu=1 for the tensor
-# stages when config device is cuda). Shard jobs are rules of their own
-# (prepare_objects_sNNNNN, sample_contacts_sNNNNN, optimize_{hand}_sNNNNN,
-# filter_{hand}_sNNNNN): set their resources for a whole stage in the workflow config
-# instead, e.g. `resources: {optimize: {slurm_partition: gpu, runtime: 240}}`.
+# stages when config device is cuda). The shard jobs are the rules prepare_objects,
+# human_synthesize, sample_contacts, optimize and filter (optimize_paper and filter_paper for
+# the tables), one job per [hand x] shard: set them here, or per stage in the workflow config,
+# e.g. `resources: {optimize: {slurm_partition: gpu, runtime: 240}}`.
 set-resources:
   package:
     mem_mb: 16000
