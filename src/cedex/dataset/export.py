@@ -223,20 +223,31 @@ def _grasp_sizes(inputs: BuildInputs, hand: str):
     that have rows, and every such file must have the same.
     """
     counts: dict[str, list[tuple[ObjectRow, int]]] = {s: [] for s in SPLITS}
-    headers = []
+    # one header at a time (memory flat in the files): every file is compared with the first file that
+    # has rows (its joints with the first file's too, since a file of 0 rows may come first)
+    first_any = first = None
+    keys = (("joint_names", "joints"), ("energy_terms", "energy terms"), ("directions", "force directions"),
+            ("features", "optional results (mujoco/ group, robustness)"))
+    empty_before: list[Path] = []  # files of 0 rows seen before the first with rows: their joints are checked then
     for o in inputs.objects:
         path = inputs.results.filtered_file(hand, o.object_id)
         h = filtered_header(path)
         if h["joint_names"] is None:
             raise InputError(path, "joint_names", "an attribute (the grasps file's, copied)", "missing")
-        headers.append((path, h))
         counts[o.split].append((o, h["G"]))
-    first = next((h for _, h in headers if h["G"]), headers[0][1])
-    for path, h in headers:
-        for key, what in (("joint_names", "joints"), ("energy_terms", "energy terms"), ("directions", "force directions"),
-                          ("features", "optional results (mujoco/ group, robustness)")):
-            if h[key] != first[key] and (h["G"] or key == "joint_names"):
-                raise InputError(path, key, f"the {what} {first[key]} (as in the other files of {hand})", h[key])
+        first_any = first_any or {k: h[k] for k, _ in keys}
+        if first is None and h["G"]:
+            first = {k: h[k] for k, _ in keys}
+        ref = first or first_any
+        for key, what in keys:
+            if h[key] != ref[key] and (h["G"] or key == "joint_names"):
+                raise InputError(path, key, f"the {what} {ref[key]} (as in the other files of {hand})", h[key])
+        if first is None:
+            empty_before.append(path)
+    if first is not None and first["joint_names"] != first_any["joint_names"]:
+        raise InputError(empty_before[0], "joint_names", f"the joints {first['joint_names']} (as in the other files "
+                         f"of {hand})", first_any["joint_names"])
+    first = first or first_any
     return first["joint_names"], first["energy_terms"], first["directions"], first["features"], counts
 
 

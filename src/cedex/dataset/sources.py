@@ -85,16 +85,18 @@ class BuildInputs:
 
     def check_files(self) -> None:
         """Raise :class:`InputError` naming the first missing input and how many are missing."""
-        missing: list[tuple[Path, str]] = []
+        first, n_missing = None, 0
         for o in self.objects:
-            missing += [(self.results.object_file(o.object_id), "object file"),
-                        (self.results.contact_file(o.object_id), "contact file")]
-            for h in self.hands:
-                missing.append((self.results.filtered_file(h, o.object_id), "filtered grasps file"))
-        missing = [(p, what) for p, what in missing if not p.is_file()]
-        if missing:
-            p, what = missing[0]
-            more = f" ({len(missing) - 1} more inputs missing)" if len(missing) > 1 else ""
+            wanted = [(self.results.object_file(o.object_id), "object file"),
+                      (self.results.contact_file(o.object_id), "contact file"),
+                      *((self.results.filtered_file(h, o.object_id), "filtered grasps file") for h in self.hands)]
+            for p, what in wanted:
+                if not p.is_file():
+                    n_missing += 1
+                    first = first or (p, what)
+        if first:
+            p, what = first
+            more = f" ({n_missing - 1} more inputs missing)" if n_missing > 1 else ""
             raise InputError(p, None, f"an existing {what}", "no such file" + more)
 
 
