@@ -41,6 +41,7 @@ log = logging.getLogger(__name__)
 FORMAT_VERSION = 1
 TARGET_SHARD_BYTES = 256 << 20  # uncompressed; parquet shards come out smaller
 TARGET_ROW_GROUP_BYTES = 32 << 20
+COMPACT_TABLES = 64  # a split writer merges its buffered tables once it holds this many
 PARQUET_OPTIONS = dict(compression="zstd", compression_level=6, write_statistics=True, use_dictionary=True)
 
 
@@ -140,6 +141,11 @@ class SplitWriter:
             raise RuntimeError(f"{self.config}/{self.split}: more rows than the {self.total} counted")
         self.buffer.append(table)
         self.buffered += table.num_rows
+        if len(self.buffer) >= COMPACT_TABLES:
+            # one table per object costs Arrow's per-array overhead (aligned, padded buffers: kilobytes a
+            # table) many times over when an object's rows are few; merged, the buffer costs its data only.
+            # The row groups cut from it are the same, so are the files' bytes.
+            self.buffer = [pa.concat_tables(self.buffer).combine_chunks()]
         while self.buffered and self.buffered >= self._next_cut():
             self._flush(self._next_cut())
 
