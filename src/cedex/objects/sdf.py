@@ -15,6 +15,7 @@ import trimesh
 from scipy import ndimage
 
 from ..tensor_args import CPU, TensorArgs
+from .containment import contains
 from .distance import SurfaceDistance
 from .watertight import grid_udf
 
@@ -39,8 +40,9 @@ def compute_sdf(
     The cube is centred on the mesh's bounding box, its side the largest extent
     plus ``padding`` (m) each way. Distances are exact within ``exact_band`` (m,
     at least 3 voxels) of the surface, from the sample feature transform beyond.
-    The sign comes from embree ray parity (``mesh.contains``) inside the band and
-    per connected region of the far field, so only band points cast rays.
+    The sign comes from ray parity (:func:`cedex.objects.containment.contains`: embree where
+    installed, the winding number where the two directions disagree) inside the band and per
+    connected region of the far field, so only band points cast rays.
     """
     R = int(resolution)
     lo_b, hi_b = mesh.bounds
@@ -55,13 +57,13 @@ def compute_sdf(
     in_band = udf < band
     bi = np.argwhere(in_band)
     if len(bi):
-        inside[in_band] = mesh.contains(origin + spacing * bi)
+        inside[in_band] = contains(mesh, origin + spacing * bi)
     labels, n = ndimage.label(~in_band)
     if n:
         # one ray test per far-field region (all its points share the sign)
         first = ndimage.minimum_position(labels, labels, index=np.arange(1, n + 1))
         reps = np.array(first, dtype=np.float64).reshape(-1, 3)
-        rep_in = mesh.contains(origin + spacing * reps)
+        rep_in = contains(mesh, origin + spacing * reps)
         region_in = np.concatenate([[False], rep_in])
         inside |= region_in[labels] & ~in_band
     values = np.where(inside, -udf, udf).astype(np.float32)
