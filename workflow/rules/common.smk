@@ -120,15 +120,19 @@ if workflow.is_main_process:
         print(f"{_m}: {_why}; that shard's job runs again", file=sys.stderr)
 
 
-def object_manifests(objs=None):
-    """The object-ingest manifests of the run's shards holding ``objs`` (all shards by default)."""
+def _run_shard_manifests(stage, objs=None):
+    """The manifests of a per-object stage shared by every hand (objects, contacts) for the run's
+    shards holding ``objs`` (all shards by default)."""
     shards = SHARDS if objs is None else sorted({SHARD_OF[o] for o in objs})
-    return [manifest("objects", s) for s in shards]
+    return [manifest(stage, s) for s in shards]
+
+
+def object_manifests(objs=None):
+    return _run_shard_manifests("objects", objs)
 
 
 def contact_manifests(objs=None):
-    shards = SHARDS if objs is None else sorted({SHARD_OF[o] for o in objs})
-    return [manifest("contacts", s) for s in shards]
+    return _run_shard_manifests("contacts", objs)
 
 
 def grasps_manifests(hand=None):
@@ -367,8 +371,6 @@ try:
 except CedexError as e:
     raise WorkflowError(f"Error validating config file: {e}") from None
 PAPER_SHARDS = _shards(list(PAPER.objects), SHARD_SIZE)
-# the optimize and filter rules' job sets: (setting, hands, shards); None is the default run
-JOB_SETS = [(None, HANDS, SHARDS), *((s, PAPER.hands_of(s), PAPER_SHARDS) for s in PAPER.settings)]
 # the wildcard of the optimize and filter rules' setting: None (the default run's rule) or the
 # settings of the tables (the `_paper` rule, results/paper/{setting}/...)
 SETTING_WILDCARDS = [None, *(["{setting}"] if PAPER.settings else [])]

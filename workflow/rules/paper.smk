@@ -1,6 +1,6 @@
 # The paper's tables (docs/paper_tables.md): `snakemake --cores N paper_tables`; not part of `all`.
 # Every setting of config `paper.settings` (cedex.paper.config.SETTINGS) runs the optimize_paper and
-# filter_paper rules of optimize.smk / filter.smk (JOB_SETS, common.smk) on the tables' objects under
+# filter_paper rules of optimize.smk / filter.smk (SETTING_WILDCARDS, common.smk) on the tables' objects under
 # results/paper/{setting}/, on the run's object files and contact maps (shared by every setting).
 # A setting's optimiser settings are its own file, results/paper/{setting}/config/optimize.yaml:
 # changing one setting's overrides (config paper.overrides.{setting}) rewrites that file only, and
