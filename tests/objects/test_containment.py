@@ -18,6 +18,7 @@ def test_winding_number_is_one_inside_and_zero_outside_a_box():
     w = winding_number(box, p, chunk=37)  # chunks of any size give the same sum
     assert np.allclose(w[truth], 1.0, atol=1e-9) and np.allclose(w[~truth], 0.0, atol=1e-9)
     assert np.array_equal(w, winding_number(box, p))
+    assert np.array_equal(w, winding_number(box, p, max_pairs=12 * 5))  # 5 points of the 12 faces at a time
 
 
 def test_contains_agrees_with_the_winding_number_on_a_torus():

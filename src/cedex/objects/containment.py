@@ -18,11 +18,15 @@ import trimesh
 RAY_DIRECTION = np.array([0.4395064455, 0.617598629942, 0.652231566745])
 
 
-def winding_number(mesh: trimesh.Trimesh, points: np.ndarray, chunk: int = 1024) -> np.ndarray:
+def winding_number(mesh: trimesh.Trimesh, points: np.ndarray, chunk: int = 1024,
+                   max_pairs: int = 1 << 20) -> np.ndarray:
     """Generalized winding number of ``points: (P, 3)`` w.r.t. the closed ``mesh``: ``(P,)``, 1 inside
-    and 0 outside (Van Oosterom and Strackee's solid angle of each triangle, summed over the faces)."""
+    and 0 outside (Van Oosterom and Strackee's solid angle of each triangle, summed over the faces).
+    At most ``chunk`` points and ``max_pairs`` point-face pairs at a time (a (C, F, 3) array each),
+    so a mesh of many faces does not take gigabytes; the sums do not depend on the chunking."""
     tri = np.asarray(mesh.triangles, np.float64)  # (F, 3, 3)
     points = np.asarray(points, np.float64).reshape(-1, 3)
+    chunk = max(1, min(chunk, max_pairs // max(1, len(tri))))
     out = np.empty(len(points))
     for s in range(0, len(points), chunk):
         q = points[s:s + chunk, None, :]  # (C, 1, 3)
