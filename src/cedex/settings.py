@@ -138,7 +138,7 @@ def run_stage_settings(config: dict, stage: str) -> dict:
         return {"sim": dict(config.get("sim") or {})}
     if stage == "contact":
         c = config.get("contact") or {}
-        s = {k: dict(c.get(k) or {}) for k in ("model", "train", "eval")}
+        s = {k: dict(c.get(k) or {}) for k in ("model", "train", "eval", "sample")}
         s["train"].setdefault("seed", seed)
         s["train"].setdefault("device", device)
         s["eval"].setdefault("seed", seed)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import torch
 
 from cedex.contact.checkpoint import load_checkpoint
@@ -66,3 +67,43 @@ def test_trained_checkpoint_carries_its_prior_and_old_ones_load(trained, tmp_pat
     old = tmp_path / "old.pt"
     torch.save(ck, old)
     assert not load_checkpoint(old).model.prior_fitted
+
+
+def test_density_calibration_matches_the_data_share_and_survives_a_checkpoint(trained, dataset_dir, tmp_path):
+    """After calibration, maps sampled (through the sampling path, sample_object) on the same
+    training objects have the data's share of contacted points; the bias is a single shift that
+    keeps each map's order of points, and it is saved and loaded with the checkpoint."""
+    from cedex.contact.checkpoint import save_checkpoint
+    from cedex.contact.evaluate import sample_object
+    from cedex.contact.prior import calibrate_sample_density
+    from cedex.seeding import torch_generator
+
+    out, rc = trained
+    ck = load_checkpoint(out)
+    model = ck.model
+    objs, _ = load_objects(expand_data_args([dataset_dir]), ck.config.model)
+    train_objs, _ = split_objects(objs, (), ck.config.train.val_fraction, ck.config.train.seed)
+    o = train_objs[0]
+    before, _ = sample_object(model, o.points, o.normals, 8, torch_generator(3, "t", o.object_id))
+    rep = calibrate_sample_density(model, train_objs, samples=8, threshold=0.5, seed=0)
+    want = sum(int((x.contact >= 0.5).sum()) for x in train_objs) / sum(x.contact.numel() for x in train_objs)
+    assert rep["data_share"] == pytest.approx(want)
+    assert abs(rep["sample_share_after"] - want) <= 2.0 / (8 * o.contact.shape[1] * len(train_objs))
+    # recomputed independently through the sampling path, with the calibration's own draws
+    on = n = 0
+    for x in train_objs:
+        c, _ = sample_object(model, x.points, x.normals, 8, torch_generator(0, "contact-density-calibration", x.object_id))
+        on, n = on + int((c >= 0.5).sum()), n + c.size
+    assert on / n == pytest.approx(want, abs=0.002)
+    after, _ = sample_object(model, o.points, o.normals, 8, torch_generator(3, "t", o.object_id))
+    lb = torch.logit(torch.as_tensor(before, dtype=torch.float64).clamp(1e-6, 1 - 1e-6))
+    la = torch.logit(torch.as_tensor(after, dtype=torch.float64).clamp(1e-6, 1 - 1e-6))
+    inner = (torch.as_tensor(before) > 1e-4) & (torch.as_tensor(before) < 1 - 1e-4) & (torch.as_tensor(after) < 1 - 1e-4) \
+        & (torch.as_tensor(after) > 1e-4)
+    assert torch.allclose((la - lb)[inner], torch.full_like(la[inner], rep["logit_bias"]), atol=1e-3)
+    p = tmp_path / "cal.pt"
+    save_checkpoint(p, model, ck.config, data_hash=ck.data_hash, data_files=ck.data_files, stats=ck.stats,
+                    evaluation=ck.evaluation, history=ck.history)
+    assert float(load_checkpoint(p).model.prior_logit_bias) == pytest.approx(rep["logit_bias"])
+    assert float(ck.model.prior_logit_bias) == pytest.approx(rep["logit_bias"])  # calibrated in place
+    assert float(load_checkpoint(out).model.prior_logit_bias) == 0.0  # not calibrated in training

@@ -207,3 +207,33 @@ def test_same_data_and_seed_give_the_same_checkpoint_bytes(trained, dataset_dir,
     stats = json.loads(out.with_suffix(".eval.json").read_text())["stats"]
     assert not {"seconds", "steps_per_s", "threads", "machine", "torch"} & set(stats)
     assert "steps/s" in out.with_suffix(".log").read_text()  # the timing is in the log
+
+
+def test_the_opposed_rule_puts_opposed_maps_first_and_is_deterministic(trained, object_file):
+    """SampleConfig.opposed: the kept maps are the opposed ones of the draws, in draw order, then
+    the first unopposed ones; the same generator seed gives the same maps."""
+    from cedex.contact.config import SampleConfig
+    from cedex.contact.evaluate import opposed_maps, sample_object
+    from cedex.contact.sample import read_object_points
+    from cedex.seeding import torch_generator
+
+    out, _ = trained
+    model = load_checkpoint(out).model
+    _, pts, nrm = read_object_points(object_file)
+    pts, nrm = torch.as_tensor(pts), torch.as_tensor(nrm)
+    rule = SampleConfig(opposed=True, max_rounds=3, min_points=1)
+    a = sample_object(model, pts, nrm, 6, torch_generator(1, "r"), rule=rule)
+    b = sample_object(model, pts, nrm, 6, torch_generator(1, "r"), rule=rule)
+    assert np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+    # the same three rounds of plain draws, selected by hand
+    g = torch_generator(1, "r")
+    rounds = [sample_object(model, pts, nrm, 6, g) for _ in range(3)]
+    cs = np.concatenate([r[0] for r in rounds])
+    ps = np.concatenate([r[1] for r in rounds])
+    ok = opposed_maps(pts.numpy(), cs, ps, 0.5, 1, 90.0)
+    assert 0 < ok.sum() < len(ok)  # the tiny model's draws are a mix: the rule has something to do
+    n_first = 6 if ok[:6].sum() == 6 else (12 if ok[:12].sum() >= 6 else 18)  # rounds drawn before k opposed
+    ok_n = opposed_maps(pts.numpy(), cs[:n_first], ps[:n_first], 0.5, 1, 90.0)
+    want = np.concatenate([np.flatnonzero(ok_n), np.flatnonzero(~ok_n)])[:6]
+    np.testing.assert_array_equal(a[0], cs[want])
+    assert opposed_maps(pts.numpy(), a[0], a[1], 0.5, 1, 90.0).sum() == min(6, int(ok_n.sum()))

@@ -98,7 +98,7 @@ def test_cli_writes_a_readable_file_deterministically(sphere_file, tmp_path, cap
     assert main(["human", "evaluate", str(outs[0]), "--json", str(tmp_path / "ev.json")]) == 0
     ev = json.loads((tmp_path / "ev.json").read_text())
     assert ev["total"]["attempts"] == 2 and ev["total"]["kept"] == hc.n_maps
-    assert "attempts held" in capsys.readouterr().out
+    assert "were simulated" in capsys.readouterr().out
 
 
 def test_cli_bad_setting_names_the_field(sphere_file, tmp_path, capsys):
@@ -113,7 +113,8 @@ def test_cli_bad_setting_names_the_field(sphere_file, tmp_path, capsys):
 @pytest.mark.slow
 @pytest.mark.parametrize("object_id", ["cylinder_m"])
 def test_acceptance_on_default_training_objects(object_id, tmp_path):
-    """Issue 5: >= 60 % of attempts pass the physics test; >= 80 % of kept grasps thumb-opposed."""
+    """Issue 5: >= 60 % of the simulated attempts (those realising their type) pass the physics
+    test; >= 80 % of kept grasps thumb-opposed."""
     from cedex.human.evaluate import evaluate_files
     from cedex.human.synthesize import synthesize_to_file
     from cedex.objects.prepare import IngestConfig, prepare_object
@@ -141,8 +142,10 @@ def test_no_attempt_kept_writes_a_valid_empty_file(sphere_file, tmp_path):
     assert rep["kept"] == {"power_sphere": 0}
     failures = json.loads(hc.attrs["failure_reasons"])
     assert failures == rep["failures"]
-    # every attempt has one reason; the ones that held were refused as not realising the type
-    assert sum(failures.values()) == rep["attempts"]["power_sphere"] == 2
-    assert failures.get("type_not_realised", 0) == rep["passed"]["power_sphere"]
+    # every attempt has one reason: none realises its type, so none was simulated
+    assert rep["attempts"]["power_sphere"] == 2
+    assert failures == {"type_not_realised": 2}
+    assert rep["simulated"] == {"power_sphere": 0} and rep["passed"] == {"power_sphere": 0}
+    assert json.loads(hc.attrs["simulated"]) == {"power_sphere": 0}
     assert main(["human", "evaluate", str(out), "--json", str(tmp_path / "ev.json")]) == 0
     assert json.loads((tmp_path / "ev.json").read_text())["total"]["kept"] == 0

@@ -100,6 +100,14 @@ rule train_contact:
         "--threads {threads} --no-progress --log {log.training} > {log.run} 2>&1"
 
 
+rule contact_model:
+    """The trained contact CVAE and its side files (config/contact_prior.yaml: the shipped prior)."""
+    input:
+        TRAINED_CHECKPOINT,
+        *TRAINED_SIDE_FILES.values(),
+    localrule: True
+
+
 rule sample_contacts:
     """K human contact maps of each object of the shard from the CVAE (`cedex contact sample`)."""
     input:

@@ -148,12 +148,16 @@ properties:
           lr_final_fraction: {$ref: "#/$defs/fraction"}
           weight_decay: {$ref: "#/$defs/nonnegnum"}
           grad_clip: {$ref: "#/$defs/posnum"}
+          contact_loss: {enum: [l1, bce], description: "l1 (the design's) or per-point Bernoulli cross-entropy"}
           contact_weight: {$ref: "#/$defs/nonnegnum"}
+          contact_pos_weight: {$ref: "#/$defs/posnum", description: "bce: the weight of the contact term"}
           lambda_part: {$ref: "#/$defs/nonnegnum"}
           lambda_kl: {$ref: "#/$defs/nonnegnum"}
           kl_anneal_fraction: {$ref: "#/$defs/fraction"}
           augment_rotation: {type: boolean}
           fit_prior: {type: boolean, description: "sample from a Gaussian fitted to the training posteriors"}
+          calibrate_density: {type: boolean, description: "shift sampled maps' logits to the training data's density"}
+          min_thumb_opposition_deg: {type: [number, "null"], minimum: 0, exclusiveMaximum: 180}
           holdout_objects: {type: array, items: {type: string}}
           val_fraction: {type: number, minimum: 0, exclusiveMaximum: 1}
           eval_every: {$ref: "#/$defs/posint"}
@@ -170,6 +174,16 @@ properties:
           coherence_radius: {$ref: "#/$defs/posnum"}
           coherence_min_points: {$ref: "#/$defs/posint"}
           seed: {$ref: "#/$defs/nonnegint"}
+      sample:
+        type: object
+        additionalProperties: false
+        description: "how maps are drawn from the prior (cedex.contact.config.SampleConfig)"
+        properties:
+          opposed: {type: boolean}
+          max_rounds: {$ref: "#/$defs/posint"}
+          min_opposition_deg: {type: number, minimum: 0, exclusiveMaximum: 180}
+          contact_threshold: {$ref: "#/$defs/fraction"}
+          min_points: {$ref: "#/$defs/posint"}
 
   human:
     type: object

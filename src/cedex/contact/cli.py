@@ -104,7 +104,7 @@ def _evaluate(args) -> int:
     ck = load_checkpoint(args.checkpoint)
     objs, _ = load_objects(expand_data_args(args.data), ck.config.model)
     ecfg = ck.config.eval if args.k is None else replace(ck.config.eval, samples=args.k)
-    rep = evaluate(ck.model, objs, float(ck.stats.get("contact_mean", 0.0)), ecfg)
+    rep = evaluate(ck.model, objs, float(ck.stats.get("contact_mean", 0.0)), ecfg, rule=ck.config.sample)
     rep["acceptance"] = acceptance(rep)
     text = json.dumps(rep, indent=2)
     if args.json:

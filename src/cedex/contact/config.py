@@ -94,8 +94,10 @@ class TrainConfig:
     """Optimisation. A step draws ``objects_per_batch`` training objects (each under its own
     uniformly random rotation when ``augment_rotation``) and ``maps_per_object`` of each one's
     maps. An epoch is (training maps) / (objects_per_batch * maps_per_object) steps; ``steps``,
-    when set, replaces ``epochs``. Loss: L1(C) with point weights 1 + ``contact_weight`` * C^h
-    (normalised to the plain L1's scale; plain L1 is what is logged and evaluated) +
+    when set, replaces ``epochs``. Loss: with ``contact_loss: l1``, L1(C) with point weights
+    1 + ``contact_weight`` * C^h (normalised to the plain L1's scale; plain L1 is what is logged and
+    evaluated); with ``bce``, the per-point Bernoulli cross-entropy of C^h with the contact term
+    weighted ``contact_pos_weight`` (ContactGen's contact loss; L1 is still logged) +
     ``lambda_part`` * CE(P) (weighted by the true contact, so uncontacted points count little)
     + beta * ``lambda_kl`` * (KL_c + KL_p), beta rising linearly from 0 to 1 over the first
     ``kl_anneal_fraction`` of the steps. Learning rate: cosine from ``lr`` to
@@ -112,12 +114,20 @@ class TrainConfig:
     lr_final_fraction: float = 0.1
     weight_decay: float = 0.0
     grad_clip: float = 1.0
-    contact_weight: float = 0.0  # 0: the design's plain L1
+    contact_loss: str = "l1"  # l1 (the design's) | bce (per-point Bernoulli, as ContactGen)
+    contact_weight: float = 0.0  # l1: contacted points weigh 1 + w c; 0: the design's plain L1
+    contact_pos_weight: float = 1.0  # bce: the weight of the contact term w c log s
     lambda_part: float = 0.1
     lambda_kl: float = 1e-4
     kl_anneal_fraction: float = 0.3
     augment_rotation: bool = True
     fit_prior: bool = True  # sample from a Gaussian fitted to the training posteriors (cedex.contact.prior)
+    # the sampler's contact logits shifted by one constant so that maps sampled on the training
+    # objects are as dense (share of points >= eval.contact_threshold) as their data (cedex.contact.prior)
+    calibrate_density: bool = False
+    # training maps whose thumb and other-finger contact centroids are no more than this far apart
+    # seen from the object's centre are dropped (held-out maps are kept); null keeps every map
+    min_thumb_opposition_deg: float | None = None
     holdout_objects: tuple[str, ...] = ()
     val_fraction: float = 0.15
     eval_every: int = 200
@@ -134,6 +144,13 @@ class TrainConfig:
             raise InputError(None, "contact.train.steps", "a positive integer or null", self.steps)
         if not 0.0 <= self.val_fraction < 1.0:
             raise InputError(None, "contact.train.val_fraction", "a fraction in [0, 1)", self.val_fraction)
+        if self.min_thumb_opposition_deg is not None and not 0 <= self.min_thumb_opposition_deg < 180:
+            raise InputError(None, "contact.train.min_thumb_opposition_deg", "null or an angle in [0, 180) degrees",
+                             self.min_thumb_opposition_deg)
+        if self.contact_loss not in ("l1", "bce"):
+            raise InputError(None, "contact.train.contact_loss", "l1 or bce", self.contact_loss)
+        if not self.contact_pos_weight > 0:
+            raise InputError(None, "contact.train.contact_pos_weight", "a positive number", self.contact_pos_weight)
         if not 0.0 <= self.kl_anneal_fraction <= 1.0:
             raise InputError(None, "contact.train.kl_anneal_fraction", "a fraction in [0, 1]", self.kl_anneal_fraction)
 
@@ -150,15 +167,38 @@ class EvalConfig:
 
 
 @dataclass(frozen=True)
+class SampleConfig:
+    """How `cedex contact sample` (and the held-out evaluation) draws maps from the prior. With
+    ``opposed``, each round draws k codes and keeps the maps whose thumb opposes another finger
+    (cedex.contact.evaluate.opposed_maps: contact centroids more than ``min_opposition_deg``
+    apart seen from the object's centre), in draw order, until k are kept or ``max_rounds``
+    rounds are drawn; the rest are filled with the first unopposed ones. A map touching one side
+    only cannot be a grasp; the rule asks the prior for the maps it can give that are."""
+
+    opposed: bool = False
+    max_rounds: int = 8
+    min_opposition_deg: float = 90.0
+    contact_threshold: float = 0.5
+    min_points: int = 3
+
+    def __post_init__(self):
+        if self.max_rounds < 1:
+            raise InputError(None, "contact.sample.max_rounds", "a positive integer", self.max_rounds)
+        if not 0 <= self.min_opposition_deg < 180:
+            raise InputError(None, "contact.sample.min_opposition_deg", "an angle in [0, 180) degrees", self.min_opposition_deg)
+
+
+@dataclass(frozen=True)
 class ContactConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     train: TrainConfig = field(default_factory=TrainConfig)
     eval: EvalConfig = field(default_factory=EvalConfig)
+    sample: SampleConfig = field(default_factory=SampleConfig)
 
     @classmethod
     def from_dict(cls, data: dict | None, file: str | Path | None = None) -> "ContactConfig":
         data = dict(data or {})
-        sections = {"model": ModelConfig, "train": TrainConfig, "eval": EvalConfig}
+        sections = {"model": ModelConfig, "train": TrainConfig, "eval": EvalConfig, "sample": SampleConfig}
         out = {}
         reject_unknown_keys(data, sections, "contact", file)
         for k, v in data.items():

@@ -6,7 +6,12 @@
 - diversity: mean pairwise L1 between the maps sampled for one object (target > 0.05);
 - part coherence: for each map and each part with at least ``min_points`` contacted points
   (contact >= threshold, most probable part), the fraction of those points within
-  ``radius`` (3 cm) of the part's contact-weighted centroid (target >= 0.8).
+  ``radius`` (3 cm) of the part's contact-weighted centroid (target >= 0.8);
+- density (issue 13): the share of points with contact >= 0.5 in sampled maps, within 25 % of
+  the held-out data's;
+- opposition (issue 13): the share of sampled maps in which the thumb's contact centroid and
+  another finger's are more than 90 degrees apart seen from the object's centre (a map that
+  only one side of the object touches cannot be a grasp); target >= 0.8.
 """
 
 from __future__ import annotations
@@ -14,10 +19,10 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ..human_parts import HUMAN_PARTS
+from ..human_parts import DIGITS, HUMAN_PARTS
 from ..rotations import random_rotations
 from ..seeding import torch_generator
-from .config import EvalConfig
+from .config import EvalConfig, SampleConfig
 from .data import ObjectMaps, make_batch
 from .model import ContactCVAE
 
@@ -61,6 +66,39 @@ def part_coherence(points, contact, part, threshold: float = 0.5, radius: float 
         "pairs": len(fracs),
         "per_part": {k: float(np.mean(v)) for k, v in sorted(per_part.items())},
     }
+
+
+DIGIT_OF_PART = np.array([-1 if n == "palm" else DIGITS.index(n.split("_")[0]) for n in HUMAN_PARTS])
+
+
+def opposed_maps(points, contact, part, threshold: float = 0.5, min_points: int = 3,
+                 angle_deg: float = 90.0) -> np.ndarray:
+    """(K,) bool for maps (K, N) with parts (K, N) indices or (K, N, P) probabilities on points
+    (N, 3): the thumb's contacted points (contact >= threshold, at least ``min_points``) and
+    another finger's have contact-weighted centroids more than ``angle_deg`` apart seen from the
+    object's centre (the centre of its points' bounding box)."""
+    pts = np.asarray(points, np.float64)
+    c = np.asarray(contact, np.float64)
+    p = np.asarray(part)
+    if p.ndim == 3:
+        p = p.argmax(-1)
+    centre = 0.5 * (pts.min(0) + pts.max(0))
+    cos_max = np.cos(np.radians(angle_deg))
+    out = np.zeros(c.shape[0], dtype=bool)
+    for k in range(c.shape[0]):
+        on = c[k] >= threshold
+        digit = DIGIT_OF_PART[p[k]]
+        dirs = {}
+        for d in range(len(DIGITS)):
+            sel = on & (digit == d)
+            if sel.sum() >= min_points:
+                v = ((pts[sel] - centre) * c[k][sel, None]).sum(0) / c[k][sel].sum()
+                n = np.linalg.norm(v)
+                if n > 1e-9:
+                    dirs[d] = v / n
+        thumb = dirs.pop(0, None)
+        out[k] = thumb is not None and any(float(thumb @ v) < cos_max for v in dirs.values())
+    return out
 
 
 def _one_hot(part: torch.Tensor, n: int) -> torch.Tensor:
@@ -121,25 +159,44 @@ def reconstruction(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float
 
 @torch.no_grad()
 def sample_object(model: ContactCVAE, obj_points: torch.Tensor, obj_normals: torch.Tensor, k: int,
-                  generator: torch.Generator, chunk: int = 64):
-    """k maps of one object: contact (k, N), part probabilities (k, N, P) (numpy float32)."""
+                  generator: torch.Generator, chunk: int = 64, rule: SampleConfig | None = None):
+    """k maps of one object: contact (k, N), part probabilities (k, N, P) (numpy float32); with
+    ``rule.opposed``, the opposed maps of up to ``rule.max_rounds`` rounds of k draws first
+    (SampleConfig)."""
     from .pointnet2 import Geometry
 
     model.eval()
     dev = _device(model)
     pts, nrm = obj_points[None].to(dev), obj_normals[None].to(dev)
     feat = model.features(pts, nrm, Geometry.compute(pts, model.cfg))
-    z_c, z_p = model.sample_latents(k, generator, dtype=feat.dtype)  # on the generator's device (CPU)
-    cs, ps = [], []
-    for s in range(0, k, chunk):
-        c, p = model.decode(feat, z_c[:, s:s + chunk].to(dev), z_p[:, s:s + chunk].to(dev))
-        cs.append(c.cpu())
-        ps.append(p.cpu())
-    return torch.cat(cs).numpy().astype(np.float32), torch.cat(ps).numpy().astype(np.float32)
+
+    def draw():
+        z_c, z_p = model.sample_latents(k, generator, dtype=feat.dtype)  # on the generator's device (CPU)
+        cs, ps = [], []
+        for s in range(0, k, chunk):
+            c, p = model.decode(feat, z_c[:, s:s + chunk].to(dev), z_p[:, s:s + chunk].to(dev))
+            cs.append(c.cpu())
+            ps.append(p.cpu())
+        return torch.cat(cs).numpy().astype(np.float32), torch.cat(ps).numpy().astype(np.float32)
+
+    if rule is None or not rule.opposed:
+        return draw()
+    kept, rest = [], []
+    for _ in range(rule.max_rounds):
+        c, p = draw()
+        ok = opposed_maps(obj_points.cpu().numpy(), c, p, rule.contact_threshold, rule.min_points, rule.min_opposition_deg)
+        kept += [(c[i], p[i]) for i in np.flatnonzero(ok)]
+        rest += [(c[i], p[i]) for i in np.flatnonzero(~ok)]
+        if len(kept) >= k:
+            break
+    chosen = (kept + rest)[:k]
+    return np.stack([c for c, _ in chosen]), np.stack([p for _, p in chosen])
 
 
-def evaluate(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float, cfg: EvalConfig = EvalConfig()) -> dict:
-    """All acceptance numbers on ``objs`` (normally the held-out objects)."""
+def evaluate(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float, cfg: EvalConfig = EvalConfig(),
+             rule: SampleConfig | None = None) -> dict:
+    """All acceptance numbers on ``objs`` (normally the held-out objects), the maps sampled as
+    `cedex contact sample` does with ``rule``; the opposed share of the raw draws is reported too."""
     if not objs:
         return {"objects": []}
     rec = reconstruction(model, objs, train_mean)
@@ -148,7 +205,12 @@ def evaluate(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float, cfg:
     per_object = {}
     for o in objs:
         g = torch_generator(cfg.seed, "contact-eval-sample", o.object_id)
-        c, p = sample_object(model, o.points, o.normals, cfg.samples, g)
+        c, p = sample_object(model, o.points, o.normals, cfg.samples, g, rule=rule)
+        if rule is not None and rule.opposed:  # the prior's own share, before the sampler's rule
+            raw_c, raw_p = sample_object(model, o.points, o.normals, cfg.samples,
+                                         torch_generator(cfg.seed, "contact-eval-sample", o.object_id))
+        else:
+            raw_c, raw_p = c, p
         d = mean_pairwise_l1(c)
         cs = part_coherence(o.points.numpy(), c, p, cfg.contact_threshold, cfg.coherence_radius, cfg.coherence_min_points)
         cd = part_coherence(o.points.numpy(), o.contact.numpy(), o.part.numpy(), cfg.contact_threshold,
@@ -160,6 +222,12 @@ def evaluate(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float, cfg:
             "sample_contact_mean": float(c.mean()), "data_contact_mean": float(data_c.mean()),
             "sample_contact_area": float((c >= cfg.contact_threshold).mean()),
             "data_contact_area": float((data_c >= cfg.contact_threshold).mean()),
+            "sample_opposed": float(opposed_maps(o.points.numpy(), c, p, cfg.contact_threshold,
+                                                 cfg.coherence_min_points).mean()),
+            "data_opposed": float(opposed_maps(o.points.numpy(), data_c, o.part.numpy(), cfg.contact_threshold,
+                                               cfg.coherence_min_points).mean()),
+            "raw_sample_opposed": float(opposed_maps(o.points.numpy(), raw_c, raw_p, cfg.contact_threshold,
+                                                     cfg.coherence_min_points).mean()),
         }
         div.append(d)
         for lst, v in ((coh_s, cs), (coh_d, cd)):
@@ -184,6 +252,10 @@ def evaluate(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float, cfg:
         "data_diversity": float(np.mean([v["data_diversity"] for v in per_object.values()])),
         "sample_contact_area": float(np.mean([v["sample_contact_area"] for v in per_object.values()])),
         "data_contact_area": float(np.mean([v["data_contact_area"] for v in per_object.values()])),
+        "sample_opposed": float(np.mean([v["sample_opposed"] for v in per_object.values()])),
+        "data_opposed": float(np.mean([v["data_opposed"] for v in per_object.values()])),
+        "raw_sample_opposed": float(np.mean([v["raw_sample_opposed"] for v in per_object.values()])),
+        "sample_rule": "opposed" if rule is not None and rule.opposed else "plain",
         "sample_coherence": float(np.mean(coh_s)) if coh_s else nan,
         "sample_coherent_share": float(np.mean(share_s)) if share_s else nan,
         "data_coherence": float(np.mean(coh_d)) if coh_d else nan,
@@ -194,9 +266,13 @@ def evaluate(model: ContactCVAE, objs: list[ObjectMaps], train_mean: float, cfg:
 
 
 def acceptance(report: dict) -> dict[str, bool]:
-    """The issue's targets, each True/False."""
+    """The targets (issue 5, then issue 13's denser ones), each True/False."""
+    area, data_area = report.get("sample_contact_area", 0.0), report.get("data_contact_area", 0.0)
     return {
         "reconstruction_30pct_below_baseline": bool(report.get("improvement", 0) >= 0.30),
+        "reconstruction_40pct_below_baseline": bool(report.get("improvement", 0) >= 0.40),
+        "contact_area_within_25pct_of_data": bool(data_area > 0 and abs(area - data_area) <= 0.25 * data_area),
+        "opposed_maps_at_least_0.8": bool(report.get("sample_opposed", 0) >= 0.8),
         "diversity_above_0.05": bool(report.get("diversity", 0) > 0.05),
         "part_coherence_at_least_0.8": bool(report.get("sample_coherence", 0) >= 0.8),
     }

@@ -152,6 +152,8 @@ class ContactCVAE(nn.Module):
         for name, z in (("c", cfg.latent_contact), ("p", cfg.latent_part)):
             self.register_buffer(f"prior_{name}_mean", torch.zeros(z))
             self.register_buffer(f"prior_{name}_chol", torch.eye(z))
+        # added to the contact logits of sampled maps (decode), 0 unless calibrate_sample_density set it
+        self.register_buffer("prior_logit_bias", torch.zeros(()))
         self.reset_parameters()
 
     def reset_parameters(self) -> None:
@@ -208,15 +210,26 @@ class ContactCVAE(nn.Module):
 
     @staticmethod
     def loss(out: dict, contact: torch.Tensor, part: torch.Tensor, beta: float, cfg: TrainConfig):
-        """L1 on C^h + lambda_p CE on P^h (weighted by C^h) + beta lambda_KL KL; returns (total, terms)."""
-        err = (torch.sigmoid(out["contact_logits"]) - contact).abs()
-        l1 = err.mean()  # reported; the optimised term weights contacted points (1 + w c)
-        l1_w = (err * (1.0 + cfg.contact_weight * contact)).mean() / (1.0 + cfg.contact_weight * contact.mean().detach())
+        """The contact term (``cfg.contact_loss``: L1 on C^h, or per-point Bernoulli cross-entropy
+        with contacted points weighted ``cfg.contact_pos_weight``) + lambda_p CE on P^h (weighted by
+        C^h) + beta lambda_KL KL; returns (total, terms). ``l1`` is logged either way."""
+        logits_c = out["contact_logits"]
+        err = (torch.sigmoid(logits_c) - contact).abs()
+        l1 = err.mean()  # reported; the optimised term is one of the two below
+        if cfg.contact_loss == "bce":
+            # -(w c log s + (1 - c) log(1 - s)): its minimum over s is w c / (w c + 1 - c), so
+            # w > 1 moves an unsure point's prediction up instead of toward the median's "no contact"
+            bce = F.binary_cross_entropy_with_logits(logits_c, contact, reduction="none",
+                                                     pos_weight=torch.tensor(cfg.contact_pos_weight, dtype=logits_c.dtype,
+                                                                             device=logits_c.device))
+            term_c = bce.mean()
+        else:
+            term_c = (err * (1.0 + cfg.contact_weight * contact)).mean() / (1.0 + cfg.contact_weight * contact.mean().detach())
         logits = out["part_logits"]
         ce = F.cross_entropy(logits.reshape(-1, logits.shape[-1]), part.reshape(-1), reduction="none").reshape(part.shape)
         ce = (ce * contact).sum() / contact.sum().clamp_min(1e-6)
         kl = (out["kl_contact"] + out["kl_part"]).mean()
-        total = l1_w + cfg.lambda_part * ce + beta * cfg.lambda_kl * kl
+        total = term_c + cfg.lambda_part * ce + beta * cfg.lambda_kl * kl
         return total, {"loss": total.detach(), "l1": l1.detach(), "ce": ce.detach(), "kl": kl.detach(),
                        "kl_contact": out["kl_contact"].mean().detach(), "kl_part": out["kl_part"].mean().detach()}
 
@@ -248,8 +261,9 @@ class ContactCVAE(nn.Module):
     @torch.no_grad()
     def decode(self, feat: torch.Tensor, z_c: torch.Tensor, z_p: torch.Tensor):
         """Maps of one object (feat (1, N, C)) from latents (1, k, Z): contact (k, N) and part
-        probabilities (k, N, P); the part decoder sees the decoded contact map."""
-        c = torch.sigmoid(self.contact_decoder(feat, z_c))
+        probabilities (k, N, P); the part decoder sees the decoded contact map. The contact logits
+        get the sampler's density calibration ``prior_logit_bias`` (0 unless fitted)."""
+        c = torch.sigmoid(self.contact_decoder(feat, z_c) + self.prior_logit_bias.to(feat.dtype))
         p = torch.softmax(self.part_decoder(feat, c, z_p), dim=-1)
         return c[0], p[0]
 

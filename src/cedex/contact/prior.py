@@ -53,3 +53,64 @@ def fit_latent_prior(model: ContactCVAE, objs: list[ObjectMaps]) -> dict:
         summary[f"z_{name}"] = {"mean_norm": float(mean.norm()), "trace": float(cov.diagonal().sum()),
                                 "min_eig": float(ev.min()), "max_eig": float(ev.max()), "dims": len(mean)}
     return summary
+
+
+@torch.no_grad()
+def calibrate_sample_density(model: ContactCVAE, objs: list[ObjectMaps], samples: int, threshold: float,
+                             seed: int, max_objects: int = 64, rule=None, rounds: int = 5) -> dict:
+    """Set ``model.prior_logit_bias`` so that maps sampled on ``objs`` (the training objects; at
+    most ``max_objects``, spread over the list) have the share of points at or above ``threshold``
+    that those objects' own maps have.
+
+    Why: a decoder unsure where on an unseen shape a patch goes predicts a blur of possible
+    patches, each below the threshold (L1 is minimised by the median, "no contact"), so sampled
+    maps come out several times fainter than real ones. One constant shift of the logits keeps
+    every map's ranking of points and moves its level; it is fitted on training objects only.
+    For plain sampling the share is a step function of the shift, so the shift is an exact
+    quantile of the pooled logits. With a sampler ``rule`` (SampleConfig.opposed: which maps are
+    kept depends on the shift) the quantile is taken again on the maps the rule keeps, ``rounds``
+    times; the share reached is measured on a last draw and reported.
+    """
+    from ..seeding import torch_generator
+    from .evaluate import sample_object
+
+    model.eval()
+    model.prior_logit_bias.zero_()
+    step = max(1, len(objs) // max_objects)
+    chosen = objs[::step][:max_objects]
+    logits, data_on, data_n = [], 0, 0
+    for o in chosen:
+        g = torch_generator(seed, "contact-density-calibration", o.object_id)
+        feat = object_features(model, o)
+        z_c, _ = model.sample_latents(samples, g, dtype=feat.dtype)
+        logits.append(model.contact_decoder(feat, z_c)[0].reshape(-1).double())
+        data_on += int((o.contact >= threshold).sum())
+        data_n += o.contact.numel()
+    target = data_on / max(1, data_n)
+    logit_t = float(torch.logit(torch.tensor(threshold, dtype=torch.float64)))
+
+    def fit(pooled: torch.Tensor) -> float:
+        # share(b) = mean(logit + b >= logit_t): b = logit_t - the (1 - target) quantile
+        return logit_t - float(torch.quantile(pooled, min(1.0, max(0.0, 1.0 - target))))
+
+    def ruled_logits(bias: float) -> torch.Tensor:
+        out = []
+        for o in chosen:
+            g = torch_generator(seed, "contact-density-calibration", o.object_id)
+            c, _ = sample_object(model, o.points, o.normals, samples, g, rule=rule)
+            out.append(torch.logit(torch.as_tensor(c, dtype=torch.float64), eps=1e-7).reshape(-1) - bias)
+        return torch.cat(out)
+
+    pooled = torch.cat(logits)
+    before = float((pooled >= logit_t).double().mean())
+    bias = fit(pooled)
+    model.prior_logit_bias.fill_(bias)
+    ruled = rule is not None and getattr(rule, "opposed", False)
+    if ruled:
+        for _ in range(rounds):
+            bias = fit(ruled_logits(bias))
+            model.prior_logit_bias.fill_(bias)
+        pooled = ruled_logits(bias)
+    after = float((pooled + bias >= logit_t).double().mean())
+    return {"objects": len(chosen), "samples": samples, "data_share": target, "sample_share_before": before,
+            "sample_share_after": after, "logit_bias": bias, "rule": "opposed" if ruled else "plain"}

@@ -55,7 +55,7 @@ def sample_maps(ckpt: LoadedCheckpoint, points: np.ndarray, normals: np.ndarray,
     g = torch_generator(seed, "contact-sample", object_id)
     pts = torch.as_tensor(points, dtype=torch.float32)
     nrm = torch.nn.functional.normalize(torch.as_tensor(normals, dtype=torch.float32), dim=-1)
-    c, p = sample_object(ckpt.model, pts, nrm, k, g)
+    c, p = sample_object(ckpt.model, pts, nrm, k, g, rule=ckpt.config.sample)
     return ContactMaps(contact=c, part=p, part_names=tuple(ckpt.model.cfg.part_names))
 
 

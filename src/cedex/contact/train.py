@@ -28,10 +28,10 @@ from ..seeding import derive_seed, torch_generator
 from ..tensor_args import TensorArgs
 from .checkpoint import save_checkpoint
 from .config import ContactConfig, _plain, model_hash
-from .data import BatchSampler, contact_mean, data_hash, expand_data_args, load_objects, split_objects
+from .data import BatchSampler, ObjectMaps, contact_mean, data_hash, expand_data_args, load_objects, split_objects
 from .evaluate import acceptance, evaluate, reconstruction
 from .model import ContactCVAE, parameter_count
-from .prior import fit_latent_prior
+from .prior import calibrate_sample_density, fit_latent_prior
 
 log = logging.getLogger("cedex.contact.train")
 
@@ -136,6 +136,14 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
         raise InputError(None, "contact.train_data", "at least one human contact file with maps",
                          f"{len(files)} files, all without maps (no grasp held)")
     train_objs, held = split_objects(objs, tc.holdout_objects, tc.val_fraction, tc.seed)
+    dropped_unopposed = 0
+    if tc.min_thumb_opposition_deg is not None:
+        train_objs, dropped_unopposed = keep_opposed_maps(train_objs, tc.min_thumb_opposition_deg, cfg.eval)
+        log.info("dropped %d training maps whose thumb is not more than %g degrees from another finger",
+                 dropped_unopposed, tc.min_thumb_opposition_deg)
+        if not train_objs:
+            raise InputError(None, "contact.train.min_thumb_opposition_deg", "a bound that leaves training maps",
+                             tc.min_thumb_opposition_deg)
     mean_c = contact_mean(train_objs)
     n_train_maps = sum(o.n_maps for o in train_objs)
     per_step = min(tc.objects_per_batch, len(train_objs)) * tc.maps_per_object
@@ -213,7 +221,12 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
     if tc.fit_prior:
         prior = fit_latent_prior(model, train_objs)
         log.info("sampling prior fitted to the aggregate posterior of %d training maps: %s", n_train_maps, json.dumps(prior))
-    report = evaluate(model, eval_objs, mean_c, cfg.eval)
+    density = None
+    if tc.calibrate_density:
+        density = calibrate_sample_density(model, train_objs, cfg.eval.samples, cfg.eval.contact_threshold, tc.seed,
+                                           rule=cfg.sample)
+        log.info("sampled maps' density calibrated on %d training objects: %s", density["objects"], json.dumps(density))
+    report = evaluate(model, eval_objs, mean_c, cfg.eval, rule=cfg.sample)
     report["held_out"] = bool(held)
     report["acceptance"] = acceptance(report)
     log.info("final held-out evaluation: %s", json.dumps({k: v for k, v in report.items() if k != "per_object"}))
@@ -221,6 +234,7 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
         "contact_mean": mean_c, "steps": total,
         "maps_per_step": per_step, "steps_per_epoch": steps_per_epoch, "parameters": n_params,
         "prior": prior or "standard normal", "objects_without_maps": empty,
+        "density_calibration": density, "dropped_unopposed_maps": dropped_unopposed,
     }  # no timings, threads or host: same data and seed, same checkpoint bytes (those go to the log)
     log.info("trained %d steps in %.1f s (%.2f steps/s) with torch %s, %d threads, on %s", total, seconds,
              total / seconds, torch.__version__, torch.get_num_threads(), platform.machine())
@@ -234,6 +248,25 @@ def _train(data, out, cfg, epochs, steps, progress, log_file, plot_file, report_
     write_text_atomic(report_file, json.dumps({"stats": stats, "data_hash": dhash, "evaluation": report}, indent=2, default=_json))
     log.info("wrote %s (%.1f s, %.2f steps/s), %s, %s", out, seconds, total / seconds, plot_file, report_file)
     return TrainResult(out, log_file, plot_file, report_file, total, seconds, total / seconds, report, history)
+
+
+def keep_opposed_maps(objs: list[ObjectMaps], min_deg: float, ecfg) -> tuple[list[ObjectMaps], int]:
+    """The objects with only their maps whose thumb opposes another finger by more than
+    ``min_deg`` (cedex.contact.evaluate.opposed_maps), objects left without maps dropped; and the
+    number of maps dropped."""
+    from dataclasses import replace as _replace
+
+    from .evaluate import opposed_maps
+
+    out, dropped = [], 0
+    for o in objs:
+        keep = opposed_maps(o.points.numpy(), o.contact.numpy(), o.part.numpy(), ecfg.contact_threshold,
+                            ecfg.coherence_min_points, angle_deg=min_deg)
+        dropped += int((~keep).sum())
+        if keep.any():
+            idx = torch.as_tensor(np.flatnonzero(keep))
+            out.append(_replace(o, contact=o.contact[idx], part=o.part[idx]))
+    return out, dropped
 
 
 def _json(o):

@@ -51,7 +51,7 @@ def _synthesize(args) -> int:
     res = synthesize_to_file(args.object, args.out, _config(args), split=args.split, progress=not args.no_progress)
     if args.report:  # counts only: the report sits among the results, the time goes to the log
         write_text_atomic(args.report, json.dumps(
-            {"attempts": res.attempts, "passed": res.passed, "kept": res.kept, "failures": res.failures},
+            {"attempts": res.attempts, "simulated": res.simulated, "passed": res.passed, "kept": res.kept, "failures": res.failures},
             indent=1, sort_keys=True) + "\n")
     logging.getLogger(__name__).info("%s in %.1f s", args.out, res.seconds)
     print(args.out)
@@ -67,6 +67,6 @@ def _evaluate(args) -> int:
     if args.json:
         write_text_atomic(args.json, text + "\n")
     t = report["total"]
-    print(f"{t['objects']} objects: {t['passed']}/{t['attempts']} attempts held ({100 * t['pass_rate']:.1f} %), "
-          f"{t['kept']} kept, thumb opposed (>90 deg) in {100 * t['thumb_opposed_fraction']:.1f} % of kept")
+    print(f"{t['objects']} objects: {t['attempts']} attempts, {t['simulated']} realised their type and were simulated, "
+          f"{t['passed']} of them held ({100 * t['pass_rate']:.1f} %), {t['kept']} kept, thumb opposed (>90 deg) in {100 * t['thumb_opposed_fraction']:.1f} % of kept")
     return 0

@@ -56,7 +56,7 @@ def evaluate_files(paths) -> dict:
         files += sorted(p.glob("*.h5")) if p.is_dir() else [p]
     if not files:
         raise InputError(None, "files", "at least one human contact file (.h5)", "none")
-    per_object, totals = {}, {"attempts": 0, "passed": 0, "kept": 0, "opposed": 0}
+    per_object, totals = {}, {"attempts": 0, "simulated": 0, "passed": 0, "kept": 0, "opposed": 0}
     for f in files:
         hc = read_human_contacts(f)
         if "attempts" not in hc.attrs or "passed" not in hc.attrs:
@@ -64,21 +64,28 @@ def evaluate_files(paths) -> dict:
                              "no such attributes")
         attempts = sum(json.loads(hc.attrs["attempts"]).values())
         passed = sum(json.loads(hc.attrs["passed"]).values())
+        # simulated: the attempts that realised their type (only those go to the physics test);
+        # files from before that change simulated every attempt
+        simulated = sum(json.loads(hc.attrs["simulated"]).values()) if "simulated" in hc.attrs else attempts
         part = np.array([HUMAN_PARTS.index(n) for n in hc.part_names])[hc.part] if hc.n_maps else hc.part
         ang = thumb_opposition(hc.points, hc.contact, part)
         opposed = int(np.sum(ang > 90.0))
-        per_object[hc.object_id] = {"attempts": attempts, "passed": passed, "kept": hc.n_maps, "thumb_opposed": opposed,
+        per_object[hc.object_id] = {"attempts": attempts, "simulated": simulated, "passed": passed, "kept": hc.n_maps, "thumb_opposed": opposed,
                                     "split": hc.split}
         totals["attempts"] += attempts
+        totals["simulated"] += simulated
         totals["passed"] += passed
         totals["kept"] += hc.n_maps
         totals["opposed"] += opposed
     total = {
         "objects": len(files),
         "attempts": totals["attempts"],
+        "simulated": totals["simulated"],
         "passed": totals["passed"],
         "kept": totals["kept"],
-        "pass_rate": totals["passed"] / max(totals["attempts"], 1),
+        # of the simulated attempts (those that realised their type), the share that held
+        "pass_rate": totals["passed"] / max(totals["simulated"], 1),
+        "kept_rate": totals["kept"] / max(totals["attempts"], 1),
         "thumb_opposed_fraction": totals["opposed"] / max(totals["kept"], 1),
     }
     return {"objects": per_object, "total": total}

@@ -96,13 +96,14 @@ class SynthesisConfig:
 class SynthesisResult:
     contacts: HumanContacts
     attempts: dict[str, int]  # grasp type -> attempts tested
-    passed: dict[str, int]  # grasp type -> attempts that held in the physics test
-    kept: dict[str, int]  # grasp type -> held and realised the type (thumb and another active part touch)
+    passed: dict[str, int]  # grasp type -> attempts that realised the type and held in the physics test
+    kept: dict[str, int]  # grasp type -> kept maps (= passed: realised the type and held)
     failures: dict[str, int]  # why attempts were not kept: physics failure reason or "type_not_realised" -> count
     wrist_pos: np.ndarray  # (M, 3) the kept grasps
     wrist_quat_wxyz: np.ndarray  # (M, 4)
     q: np.ndarray  # (M, D)
     seconds: float
+    simulated: dict[str, int] | None = None  # grasp type -> attempts that realised the type (were simulated)
 
     @property
     def success_rate(self) -> float:
@@ -166,33 +167,33 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
     q = run.q[sel].cpu().double().numpy()
     quat = matrix_to_quat_wxyz(rot).numpy()
     sim_cfg = sim_settings(config.sim)[0]  # no robustness labels for human-like grasps
+    # the map is the optimised grasp's contact: the grasp as designed (after closing, the
+    # simulator's torque-limited joints let a finger that is pushed yield, so the closed pose
+    # can under-report the thumb's contact). Maps first: an attempt that does not realise its
+    # type (the thumb and another of its active parts touch) is not kept whatever the physics
+    # test says, so only the realised ones are simulated (the same kept maps, fewer simulations)
+    contact_all, part_all = _contact_maps(model, record, pos, quat, q, config)
+    realised = np.array([_realises(BY_NAME[t], c, p, config.min_contact_points)
+                         for t, c, p in zip(types, contact_all, part_all)], dtype=bool)
     # the physics test of the reference profile only: the strict one decides nothing here
     pen = initial_penetration(model, sdf, pos, quat, q)
-    skip = too_deep(pen, sim_cfg.max_penetration)
+    deep = too_deep(pen, sim_cfg.max_penetration)
     with tempfile.TemporaryDirectory(prefix="cedex-human-") as tmp:
         hand = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp, model.name, split=True), sim_cfg)
-        ref = simulate_grasps(hand, record, pos, quat, q, sim_cfg, workers=config.workers, skip=skip,
+        ref = simulate_grasps(hand, record, pos, quat, q, sim_cfg, workers=config.workers, skip=deep | ~realised,
                               progress=progress, desc=f"human {record.object_id} physics test",
                               profiles=("reference",))["reference"]
-    held = np.asarray(ref.success, dtype=bool)
-    # the map is the optimised grasp's contact: the grasp as designed, which the physics
-    # test showed holds (after closing, the simulator's torque-limited joints let a finger
-    # that is pushed yield, so the closed pose can under-report the thumb's contact)
-    contact_all, part_all = _contact_maps(model, record, pos[held], quat[held], q[held], config)
-    # kept: held, and realises its type: the thumb and another of the type's active parts touch
-    realised = np.array([_realises(BY_NAME[t], c, p, config.min_contact_points)
-                         for t, c, p in zip([t for t, h in zip(types, held) if h], contact_all, part_all)], dtype=bool)
-    ok = held.copy()
-    ok[held] = realised
+    held = np.asarray(ref.success, dtype=bool) & realised
     attempts = {g: int(sum(t == g for t in types)) for g in config.grasp_types}
+    # simulated: realised its type (deep ones count as simulated and fail with `penetration`)
+    simulated = {g: int(sum(1 for t, r in zip(types, realised) if t == g and r)) for g in config.grasp_types}
     passed = {g: int(sum(1 for t, s in zip(types, held) if t == g and s)) for g in config.grasp_types}
-    kept = {g: int(sum(1 for t, s in zip(types, ok) if t == g and s)) for g in config.grasp_types}
-    # why attempts were not kept: the physics test's first failed phase, or the type not realised
-    reasons = [str(r) for r, h in zip(ref.failure_reason, held) if not h]
-    reasons += ["type_not_realised"] * int(held.sum() - ok.sum())
+    kept = dict(passed)
+    # why attempts were not kept: the type not realised (not simulated), or the physics test's first failed phase
+    reasons = ["type_not_realised" if not r else str(f) for r, f, h in zip(realised, ref.failure_reason, held) if not h]
     failures = {r: reasons.count(r) for r in sorted(set(reasons))}
-    contact, part = contact_all[realised], part_all[realised]
-    kept_types = tuple(t for t, s in zip(types, ok) if s)
+    contact, part = contact_all[held], part_all[held]
+    kept_types = tuple(t for t, s in zip(types, held) if s)
     hc = HumanContacts(
         object_id=record.object_id,
         points=np.asarray(record.points, np.float32),
@@ -206,6 +207,7 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
         attrs={
             "synthesis_config": json.dumps(_plain(asdict(config)), sort_keys=True),
             "attempts": json.dumps(attempts, sort_keys=True),
+            "simulated": json.dumps(simulated, sort_keys=True),
             "passed": json.dumps(passed, sort_keys=True),
             "kept": json.dumps(kept, sort_keys=True),
             "failure_reasons": json.dumps(failures, sort_keys=True),
@@ -213,7 +215,8 @@ def synthesize_object(record, config: SynthesisConfig, progress: bool = True) ->
             "seed": int(config.seed),
         },
     )
-    return SynthesisResult(hc, attempts, passed, kept, failures, pos[ok], quat[ok], q[ok], time.perf_counter() - t0)
+    return SynthesisResult(hc, attempts, passed, kept, failures, pos[held], quat[held], q[held], time.perf_counter() - t0,
+                           simulated)
 
 
 def _realises(gt, contact: np.ndarray, part: np.ndarray, min_points: int) -> bool:

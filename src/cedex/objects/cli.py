@@ -30,6 +30,15 @@ def register(sub) -> None:
     wd.add_argument("out", help="output .tsv")
     wd.set_defaults(func=_cmd_write_default_list)
 
+    wp = osub.add_parser("write-prior-list", help="write the contact prior's training object list TSV "
+                         "(default-list train objects, pybullet_data random_urdfs, random primitives)")
+    wp.add_argument("out", help="output .tsv")
+    wp.add_argument("--random-urdfs", type=int, default=180, help="pybullet_data random_urdfs objects (180)")
+    wp.add_argument("--primitives", type=int, default=100, help="random primitives (100)")
+    wp.add_argument("--seed", type=int, default=0)
+    wp.add_argument("--no-default-train", action="store_true", help="leave out the default list's train objects")
+    wp.set_defaults(func=_cmd_write_prior_list)
+
     cl = osub.add_parser("check-list", help="validate an object list TSV (exit 1 on errors)")
     cl.add_argument("list", help="object list .tsv")
     cl.set_defaults(func=_cmd_check_list)
@@ -96,6 +105,15 @@ def _cmd_write_default_list(args) -> int:
     from .defaults import write_default_object_list
 
     path = write_default_object_list(args.out)
+    print(path)
+    return 0
+
+
+def _cmd_write_prior_list(args) -> int:
+    from .prior_list import write_prior_list
+
+    path = write_prior_list(args.out, n_random_urdfs=args.random_urdfs, n_primitives=args.primitives,
+                            seed=args.seed, include_default_train=not args.no_default_train)
     print(path)
     return 0
 

@@ -69,12 +69,51 @@ PYBULLET_OBJECTS: tuple[DefaultObject, ...] = (
 )
 
 
-def builtin_mesh(name: str, file=None) -> trimesh.Trimesh:
-    """The primitive ``name`` of :data:`PRIMITIVES`, in metres, centred at the origin."""
+# kind -> its parameters, in the order ``builtin:KIND(v1,v2,...)`` gives them (metres)
+PARAMETRIC: dict[str, tuple[str, ...]] = {
+    "box": ("extents",) * 3,
+    "cylinder": ("radius", "height"),
+    "capsule": ("radius", "height"),
+    "torus": ("major_radius", "minor_radius"),
+    "pyramid": ("base", "height"),
+    "cone": ("radius", "height"),
+    "sphere": ("radius",),
+    "ellipsoid": ("radii",) * 3,
+}
+PRIMITIVE_FORMS = f"a builtin primitive ({', '.join(PRIMITIVES)}) or KIND(v1,...) in metres, KIND one of " + ", ".join(
+    f"{k}({','.join(dict.fromkeys(v))})" for k, v in PARAMETRIC.items())
+
+
+def parse_primitive(name: str) -> tuple[str, dict] | None:
+    """``NAME`` of :data:`PRIMITIVES` or ``KIND(v1,v2,...)`` (positive metres) -> (kind, parameters);
+    None when it is neither (the caller names the file and field)."""
+    if name in PRIMITIVES:
+        return PRIMITIVES[name]
+    kind, sep, rest = name.partition("(")
+    if not sep or not rest.endswith(")") or kind not in PARAMETRIC:
+        return None
     try:
-        kind, prm = PRIMITIVES[name]
-    except KeyError:
-        raise MeshError(file or f"builtin:{name}", "path", f"a builtin primitive ({', '.join(PRIMITIVES)})", name) from None
+        vals = [float(v) for v in rest[:-1].split(",")]
+    except ValueError:
+        return None
+    fields = PARAMETRIC[kind]
+    if len(vals) != len(fields) or not all(0 < v < 10 for v in vals):
+        return None
+    prm: dict = {}
+    for f, v in zip(fields, vals):
+        prm.setdefault(f, []).append(v)
+    prm = {f: (tuple(v) if len(v) > 1 else v[0]) for f, v in prm.items()}
+    if kind == "torus" and not prm["minor_radius"] < prm["major_radius"]:
+        return None
+    return kind, prm
+
+
+def builtin_mesh(name: str, file=None) -> trimesh.Trimesh:
+    """The primitive ``name`` (a :data:`PRIMITIVES` name or ``KIND(v1,...)``), in metres, centred at the origin."""
+    parsed = parse_primitive(name)
+    if parsed is None:
+        raise MeshError(file or f"builtin:{name}", "path", PRIMITIVE_FORMS, name)
+    kind, prm = parsed
     if kind == "box":
         m = trimesh.creation.box(extents=prm["extents"])
     elif kind == "cylinder":
@@ -85,6 +124,12 @@ def builtin_mesh(name: str, file=None) -> trimesh.Trimesh:
         # a square pyramid: a 4-sided cone whose base square has side ``base``
         m = trimesh.creation.cone(radius=prm["base"] / np.sqrt(2), height=prm["height"], sections=4)
         m.apply_transform(trimesh.transformations.rotation_matrix(np.pi / 4, [0, 0, 1]))
+    elif kind == "capsule":  # height: the cylinder between the two hemispheres
+        m = trimesh.creation.capsule(height=prm["height"], radius=prm["radius"], count=[48, 24])
+        m.apply_translation(-m.bounds.mean(axis=0))
+    elif kind == "cone":  # centred on its bounding box (trimesh puts the base at z = 0)
+        m = trimesh.creation.cone(radius=prm["radius"], height=prm["height"], sections=48)
+        m.apply_translation(-m.bounds.mean(axis=0))
     elif kind == "sphere":
         m = trimesh.creation.icosphere(subdivisions=3, radius=prm["radius"])
     elif kind == "ellipsoid":

@@ -113,11 +113,10 @@ def _parse(path: Path, check_files: bool) -> tuple[list[ObjectEntry], list[Input
         else:
             r = resolve_source(p, path.parent)
             if isinstance(r, str):  # builtin
-                from .defaults import PRIMITIVES
+                from .defaults import PRIMITIVE_FORMS, parse_primitive
 
-                name = r[len(BUILTIN_PREFIX):]
-                if name not in PRIMITIVES:
-                    err("path", f"a builtin primitive ({', '.join(PRIMITIVES)})", p)
+                if parse_primitive(r[len(BUILTIN_PREFIX):]) is None:
+                    err("path", PRIMITIVE_FORMS, p)
                 resolved = r
             else:
                 resolved = str(r.resolve()) if r.exists() else str(r)
