@@ -19,7 +19,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from ..human_parts import DIGITS, HUMAN_PARTS
+from ..human_parts import HUMAN_PARTS
 from ..rotations import random_rotations
 from ..seeding import torch_generator
 from .config import EvalConfig, SampleConfig
@@ -68,37 +68,21 @@ def part_coherence(points, contact, part, threshold: float = 0.5, radius: float 
     }
 
 
-DIGIT_OF_PART = np.array([-1 if n == "palm" else DIGITS.index(n.split("_")[0]) for n in HUMAN_PARTS])
-
-
 def opposed_maps(points, contact, part, threshold: float = 0.5, min_points: int = 3,
                  angle_deg: float = 90.0) -> np.ndarray:
     """(K,) bool for maps (K, N) with parts (K, N) indices or (K, N, P) probabilities on points
     (N, 3): the thumb's contacted points (contact >= threshold, at least ``min_points``) and
     another finger's have contact-weighted centroids more than ``angle_deg`` apart seen from the
-    object's centre (the centre of its points' bounding box)."""
+    object's centre (the centre of its points' bounding box; cedex.human.evaluate.thumb_opposition)."""
+    from ..human.evaluate import thumb_opposition
+
     pts = np.asarray(points, np.float64)
-    c = np.asarray(contact, np.float64)
     p = np.asarray(part)
     if p.ndim == 3:
         p = p.argmax(-1)
-    centre = 0.5 * (pts.min(0) + pts.max(0))
-    cos_max = np.cos(np.radians(angle_deg))
-    out = np.zeros(c.shape[0], dtype=bool)
-    for k in range(c.shape[0]):
-        on = c[k] >= threshold
-        digit = DIGIT_OF_PART[p[k]]
-        dirs = {}
-        for d in range(len(DIGITS)):
-            sel = on & (digit == d)
-            if sel.sum() >= min_points:
-                v = ((pts[sel] - centre) * c[k][sel, None]).sum(0) / c[k][sel].sum()
-                n = np.linalg.norm(v)
-                if n > 1e-9:
-                    dirs[d] = v / n
-        thumb = dirs.pop(0, None)
-        out[k] = thumb is not None and any(float(thumb @ v) < cos_max for v in dirs.values())
-    return out
+    ang = thumb_opposition(pts, np.asarray(contact, np.float64), p, centroid=0.5 * (pts.min(0) + pts.max(0)),
+                           threshold=threshold, weighted=True, min_points=min_points)
+    return np.nan_to_num(ang, nan=-1.0) > angle_deg
 
 
 def _one_hot(part: torch.Tensor, n: int) -> torch.Tensor:

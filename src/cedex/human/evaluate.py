@@ -10,28 +10,37 @@ from ..human_parts import DIGITS, HUMAN_PARTS
 
 
 def thumb_opposition(points: np.ndarray, contact: np.ndarray, part: np.ndarray, centroid: np.ndarray | None = None,
-                     threshold: float = 0.5) -> np.ndarray:
+                     threshold: float = 0.5, weighted: bool = False, min_points: int = 1) -> np.ndarray:
     """Largest angle (degrees) at the object centroid between the thumb's contact centroid
     and another finger's, per map: (M,). NaN where the thumb or every finger has no contact.
 
-    points: (N, 3); contact: (M, N); part: (M, N) indices into HUMAN_PARTS.
+    points: (N, 3); contact: (M, N); part: (M, N) indices into HUMAN_PARTS. A digit counts with at
+    least ``min_points`` points at or above ``threshold``; ``weighted`` weights its centroid by the
+    contact values (the CVAE's evaluation, cedex.contact.evaluate.opposed_maps), else a plain mean.
     """
     centroid = points.mean(0) if centroid is None else centroid
     digit_of = np.array([next((i for i, d in enumerate(DIGITS) if n.startswith(d)), -1) for n in HUMAN_PARTS])
     out = np.full(contact.shape[0], np.nan)
+
+    def centre_of(sel, m):
+        if not weighted:
+            return points[sel].mean(0) - centroid
+        w = contact[m][sel]
+        return (points[sel] * w[:, None]).sum(0) / w.sum() - centroid
+
     for m in range(contact.shape[0]):
         on = contact[m] >= threshold
         digit = digit_of[part[m]]
         thumb = on & (digit == 0)
-        if not thumb.any():
+        if thumb.sum() < max(1, min_points):
             continue
-        t = points[thumb].mean(0) - centroid
+        t = centre_of(thumb, m)
         best = np.nan
         for d in range(1, len(DIGITS)):
             sel = on & (digit == d)
-            if not sel.any():
+            if sel.sum() < max(1, min_points):
                 continue
-            f = points[sel].mean(0) - centroid
+            f = centre_of(sel, m)
             cos = float(t @ f / max(np.linalg.norm(t) * np.linalg.norm(f), 1e-12))
             ang = float(np.degrees(np.arccos(np.clip(cos, -1, 1))))
             best = ang if np.isnan(best) else max(best, ang)
