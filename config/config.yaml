@@ -1,4 +1,4 @@
-# The embedded default run: `snakemake --cores 2 all` (about 30 minutes on a 2-core laptop CPU).
+# The embedded default run: `snakemake --cores 2 all` (about 17 minutes on a 2-core laptop CPU).
 # Every key is checked against workflow/schemas/config.schema.yaml.
 seed: 0
 device: cpu          # cuda: optimize (and the CVAE stages) run on the GPU and ask Snakemake for one
@@ -24,7 +24,10 @@ contact:
 optimize:
   n_init: 4             # M initial poses per map
   top_k: 2              # T grasps kept per map (the 2 lowest-energy of 4) -> K x T = 8 grasps per hand x object
-  iterations: 100       # the paper uses 200; halved to fit 30 minutes on 2 cores (about 24 s per hand x object at 200)
+  iterations: 200       # the paper's
+  contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
+                        # on the 21 train objects 68.8 % instead of 65.6 % held, 0.76 instead of 1.06 job-s per grasp
+                        # at 200 instead of 100 iterations: README, "Grasp optimisation")
   penetration_iterations: 30
 sim:                    # the physics test: the reference protocol (src/cedex/sim/protocol.py), in pybullet
                         # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default); pybullet's six-direction test

@@ -78,3 +78,27 @@ def test_pair_sdf_equals_part_sdf(hand):
     d = model.part_sdf(model.forward(pos, rot, qf), pts).gather(2, part[None, :, None].expand(3, -1, 1))
     d.clamp(max=1).sum().backward()
     assert torch.allclose(qq.grad, qf.grad, atol=1e-7)
+
+
+@pytest.mark.parametrize("hand", all_hand_params())
+def test_entry_sdf_equals_pair_sdf_grasp_by_grasp(hand):
+    """The contact loss's flat evaluation (every grasp's own pairs in one list) equals
+    ``pair_sdf`` of each grasp alone, values and gradients."""
+    model = HandModel.load(hand, F64)
+    B = 3
+    pos, rot = random_wrist(B, seed=15)
+    q = random_q(model, B, seed=16)
+    g = torch.Generator().manual_seed(17)
+    counts = [40, 0, 65]  # a grasp without pairs too
+    grasp = torch.cat([torch.full((n,), b) for b, n in enumerate(counts)])
+    pts = torch.randn(len(grasp), 3, generator=g, dtype=torch.float64) * 0.08
+    part = torch.randint(0, len(model.part_names), (len(grasp),), generator=g)
+    qq = q.clone().requires_grad_(True)
+    flat = model.shapes.entry_sdf(model.forward(pos * 0.1, rot, qq).links, pts, model.shapes.entry_table(grasp, part))
+    (flat.clamp(max=1) * torch.linspace(0.5, 1.5, len(grasp), dtype=torch.float64)).sum().backward()
+    qs = q.clone().requires_grad_(True)
+    links = model.forward(pos * 0.1, rot, qs).links
+    want = torch.cat([model.shapes.pair_sdf(links[b:b + 1], pts[grasp == b], part[grasp == b])[0] for b in range(B)])
+    (want.clamp(max=1) * torch.linspace(0.5, 1.5, len(grasp), dtype=torch.float64)).sum().backward()
+    assert torch.allclose(flat, want, atol=1e-12)
+    assert torch.allclose(qq.grad, qs.grad, atol=1e-10)

@@ -204,6 +204,20 @@ def test_faint_map_keeps_its_strongest_pairs():
     assert int((w_strong > 0).sum()) == int(((strong.contact[:, None] * strong.part) > 0.05).sum())
 
 
+def _patch_maps(m, pts: torch.Tensor, n_maps: int, width: float, gen: torch.Generator) -> list:
+    """``n_maps`` aligned maps on sphere points (N, 3): contact falling linearly to 0 at
+    ``width`` radians from a random centre, random soft human parts."""
+    R = float(pts.norm(dim=1).mean())
+    mapping = [(p.name, p.human) for p in m.spec.parts]
+    maps = []
+    for _ in range(n_maps):
+        centre = torch.nn.functional.normalize(torch.randn(3, generator=gen, dtype=torch.float64), dim=0)
+        c = (1 - torch.acos((pts / R @ centre).clamp(-1, 1)) / width).clamp(0, 1)
+        part = torch.softmax(3 * torch.randn(len(pts), 16, generator=gen, dtype=torch.float64), dim=-1)
+        maps.append(align_contacts(pts, c, part, mapping))
+    return maps
+
+
 def test_per_map_contact_loss_equals_the_union_evaluation():
     """contact_loss evaluates each map's grasps on that map's pairs only; the result equals
     the weighted mean over the union of pairs (zero weights elsewhere), in any grasp order."""
@@ -214,15 +228,8 @@ def test_per_map_contact_loss_equals_the_union_evaluation():
 
     m = HandModel.load("allegro", F64)
     gen = torch.Generator().manual_seed(1)
-    R = 0.04
-    pts = fibonacci_sphere(512) * R
-    mapping = [(p.name, p.human) for p in m.spec.parts]
-    maps = []
-    for k in range(3):
-        centre = torch.nn.functional.normalize(torch.randn(3, generator=gen, dtype=torch.float64), dim=0)
-        c = (1 - torch.acos((pts / R @ centre).clamp(-1, 1)) / 0.6).clamp(0, 1)
-        part = torch.softmax(3 * torch.randn(512, 16, generator=gen, dtype=torch.float64), dim=-1)
-        maps.append(align_contacts(pts, c, part, mapping))
+    pts = fibonacci_sphere(512) * 0.04
+    maps = _patch_maps(m, pts, 3, 0.6, gen)
     map_of = torch.tensor([2, 0, 1, 0, 2, 1, 1])  # not grouped: the order is restored
     t = build_contact_targets(m, pts, maps, map_of, 0.05)
     assert sum(len(p) for _, _, p, _, _ in t.groups) < 3 * t.points.shape[0]  # each map has fewer pairs than the union
@@ -247,3 +254,42 @@ def test_batched_srf_equals_a_loop_over_grasps_and_pairs():
         total = sum(max(0.0, float(r[i] + r[j] - (kp[b, i] - kp[b, j]).norm())) for i, j in m.keypoint_pairs.tolist())
         assert float(batched[b]) == pytest.approx(total / len(m.part_names), abs=1e-12)
     assert float(batched.max()) > 0  # random joint values make some links overlap
+
+
+def test_contact_cells_keep_each_maps_weight_and_move_points_at_most_a_cell():
+    """With ``contact_points`` sites the pairs carry the summed weight of their cell's points:
+    each map's weight per part is unchanged, every pair lies on a site, and because an SDF is
+    1-Lipschitz the loss moves by at most the largest distance from a point to its site."""
+    from cedex.optimize.energies import contact_cells, contact_loss
+    from cedex.optimize.init import initial_poses
+    from cedex.seeding import torch_generator
+
+    m = HandModel.load("allegro", F64)
+    gen = torch.Generator().manual_seed(3)
+    pts = fibonacci_sphere(1024) * 0.04
+    maps = _patch_maps(m, pts, 2, 0.8, gen)
+    map_of = torch.tensor([0, 1, 1, 0])
+    assert contact_cells(pts, None) is None and contact_cells(pts, 1024) is None
+    cells = contact_cells(pts, 128)
+    assert len(cells.sites) == 128 and len(torch.unique(cells.sites)) == 128
+    site_d = torch.cdist(pts, pts[cells.sites])
+    assert torch.equal(site_d.argmin(1), cells.cell)  # each point's cell is its nearest site
+    full = build_contact_targets(m, pts, maps, map_of, 0.05)
+    coarse = build_contact_targets(m, pts, maps, map_of, 0.05, cells)
+    assert coarse.points.shape[0] < full.points.shape[0]
+    assert (coarse.points[:, None, :] == pts[cells.sites][None]).all(-1).any(1).all()  # pairs lie on sites
+    for b in range(len(m.part_names)):  # the weight of every grasp's map, per part
+        assert torch.allclose(coarse.weights[:, coarse.part == b].sum(1), full.weights[:, full.part == b].sum(1),
+                              rtol=1e-12, atol=1e-12)
+    pos0, rot0, q0 = initial_poses(m, pts, len(map_of), torch_generator(0, "cells"))
+    pose = m.forward(pos0 * 0.6, rot0, q0)
+    radius = float(site_d.amin(1).max())
+    gap = (contact_loss(m, pose, coarse) - contact_loss(m, pose, full)).abs()
+    assert float(gap.max()) <= radius + 1e-12
+    assert float(gap.max()) > 0  # a different (coarser) set of points
+
+
+def test_contact_points_must_be_a_positive_count():
+    with pytest.raises(Exception, match="contact_points"):
+        OptimizeConfig(contact_points=0)
+    assert OptimizeConfig(contact_points=None).contact_points is None

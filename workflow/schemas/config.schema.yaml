@@ -276,6 +276,10 @@ properties:
       spf_threshold: {$ref: "#/$defs/posnum"}
       spf_eta: {$ref: "#/$defs/nonnegnum"}
       contact_threshold: {$ref: "#/$defs/posnum"}
+      contact_points:
+        type: [integer, "null"]
+        minimum: 1
+        description: "the contact loss's pairs on this many farthest-point sites of the object (null: every point)"
       alignment: {enum: [aligned, agnostic]}
       physics_losses: {enum: [none, spf, spf_erf, all]}
       seed: {$ref: "#/$defs/nonnegint"}

@@ -21,6 +21,14 @@ from .tree import Geometry
 _KINDS = ("sphere", "box", "capsule", "cylinder", "mesh")
 
 
+def apply_to_local(x: torch.Tensor, A: torch.Tensor) -> torch.Tensor:
+    """``[x, 1] @ A`` for one (4, 3) transform per point: x (T, 3) or (B, T, 3), A (B, T, 4, 3) -> (B, T, 3).
+
+    Three broadcast multiply-adds: a batched product of (1, 4) by (4, 3) matrices runs as
+    B x T tiny matrix products, slower forward and backward."""
+    return x[..., 0:1] * A[..., 0, :] + x[..., 1:2] * A[..., 1, :] + x[..., 2:3] * A[..., 2, :] + A[..., 3, :]
+
+
 @dataclass(frozen=True)
 class PairPlan:
     """Which shapes each (point, part) pair needs: per kind, the slots in a (Q, S)
@@ -30,6 +38,7 @@ class PairPlan:
     S: int
     groups: dict
     gather: torch.Tensor | None = None  # (Q * S,) position of each slot in [inf, kind results...]
+    grasp: torch.Tensor | None = None  # (Q,) the grasp of each pair, in a plan of :meth:`ShapeSet.entry_table`
 
 
 @dataclass
@@ -205,28 +214,50 @@ class ShapeSet:
         B = link_poses.shape[0]
         cols = [link_poses.new_full((B, 1), float("inf"))]
         to_local = self.to_local(link_poses)  # (B, G, 4, 3), once for every kind
-        ones = points.new_ones(points.shape[:-1] + (1,))
-        xh = torch.cat([points, ones], dim=-1)  # (Q, 4) or (B, Q, 4) homogeneous
         for kind, (slots, qi, loc) in plan.groups.items():
             g = self.groups[kind]
             A = to_local.index_select(1, g.index.index_select(0, loc))  # (B, T, 4, 3): each slot's shape
-            x = xh.index_select(-2, qi)  # (T, 4) or (B, T, 4)
-            local = (x.expand(B, -1, -1)[..., None, :] @ A).squeeze(-2)  # (B, T, 3) = R^T (x - t)
-            prm = g.params[loc][None]
-            if kind == "sphere":
-                d = sdf_sphere(local, prm[..., 0])
-            elif kind == "box":
-                d = sdf_box(local, prm)
-            elif kind == "capsule":
-                d = sdf_capsule(local, prm[..., 0], prm[..., 1])
-            elif kind == "cylinder":
-                d = sdf_cylinder(local, prm[..., 0], prm[..., 1])
-            else:
-                d = self._hull_sdf_gather(g, loc, local)
-            cols.append(d)
+            x = points.index_select(-2, qi)  # (T, 3) or (B, T, 3)
+            cols.append(self._kind_sdf(kind, g, loc, apply_to_local(x, A)))  # local: (B, T, 3) = R^T (x - t)
         # one gather into the (Q, S) layout (empty slots read +inf); its backward is an index_add
         out = torch.cat(cols, dim=1).index_select(1, plan.gather)
         return out.reshape(B, plan.Q, plan.S).amin(-1)
+
+    def entry_table(self, grasp_idx: torch.Tensor, part_idx: torch.Tensor) -> "PairPlan":
+        """The plan of E (grasp, point, part) entries: :meth:`pair_table` of ``part_idx`` (E,),
+        each entry evaluated in the pose of its own grasp ``grasp_idx`` (E,)."""
+        plan = self.pair_table(part_idx)
+        return PairPlan(plan.Q, plan.S, plan.groups, plan.gather, grasp_idx)
+
+    def entry_sdf(self, link_poses: torch.Tensor, points: torch.Tensor, plan: "PairPlan") -> torch.Tensor:
+        """Signed distance of entry ``e``'s point to its part, in its grasp's pose: (E,).
+
+        link_poses: (B, L, 4, 4); points: (E, 3); ``plan`` from :meth:`entry_table`. The
+        entries of every grasp (and contact map) in one evaluation per shape kind: what
+        :meth:`pair_sdf` computes per grasp group, without a call (and its graph) per group."""
+        B, G = link_poses.shape[0], self.n_shapes
+        to_local = self.to_local(link_poses).reshape(B * G, 4, 3)
+        cols = [link_poses.new_full((1,), float("inf"))]
+        for kind, (slots, qi, loc) in plan.groups.items():
+            g = self.groups[kind]
+            A = to_local.index_select(0, plan.grasp.index_select(0, qi) * G + g.index.index_select(0, loc))  # (T, 4, 3)
+            local = apply_to_local(points.index_select(0, qi), A)  # (T, 3)
+            cols.append(self._kind_sdf(kind, g, loc, local[None])[0])
+        out = torch.cat(cols).index_select(0, plan.gather)
+        return out.reshape(plan.Q, plan.S).amin(-1)
+
+    def _kind_sdf(self, kind: str, g: _Group, loc: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
+        """Signed distance of points ``local`` (B, T, 3), each in the frame of shape ``loc[t]`` of kind group ``g``."""
+        prm = g.params[loc][None]
+        if kind == "sphere":
+            return sdf_sphere(local, prm[..., 0])
+        if kind == "box":
+            return sdf_box(local, prm)
+        if kind == "capsule":
+            return sdf_capsule(local, prm[..., 0], prm[..., 1])
+        if kind == "cylinder":
+            return sdf_cylinder(local, prm[..., 0], prm[..., 1])
+        return self._hull_sdf_gather(g, loc, local)
 
     def _hull_sdf_gather(self, g: _Group, loc: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
         """Trilinear lookup with a different hull grid per column: local (B, T, 3) -> (B, T)."""

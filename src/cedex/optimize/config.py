@@ -69,6 +69,9 @@ class OptimizeConfig:
     spf_threshold: float = 0.01
     spf_eta: float = 1.0
     contact_threshold: float = 0.05
+    # the contact loss's pairs on this many well-spread object points (farthest-point sites, each
+    # carrying the weights of the points nearest to it; energies.contact_cells); null: every point
+    contact_points: int | None = None
     alignment: str = "aligned"  # "aligned" (topological merging) | "agnostic" (GenDexGrasp's contact loss, no alignment)
     physics_losses: str = "all"  # none | spf | spf_erf | all: the losses of both phases (optimizer.PENETRATION_TERMS)
     seed: int = 0
@@ -90,6 +93,8 @@ class OptimizeConfig:
                              self.selection_penetration_step)
         if not (isinstance(self.batch_poses, int) and 1 <= self.batch_poses <= MAX_BATCH_POSES):
             raise InputError(None, "optimize.batch_poses", f"an integer in [1, {MAX_BATCH_POSES}]", self.batch_poses)
+        if self.contact_points is not None and not (isinstance(self.contact_points, int) and self.contact_points >= 1):
+            raise InputError(None, "optimize.contact_points", "an integer >= 1, or null (every point)", self.contact_points)
         if self.top_k > self.n_init:
             raise InputError(None, "optimize.top_k", f"at most n_init ({self.n_init})", self.top_k)
 

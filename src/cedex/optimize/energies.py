@@ -32,6 +32,7 @@ class ContactTargets:
     weights: torch.Tensor | None
     groups: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, object]]  # grasps, points, parts, weights, table
     order: torch.Tensor  # (B,) position of each grasp in the concatenation of the groups' grasps
+    entries: "ContactEntries | None" = None  # the loss's flat layout, built on its first evaluation
 
     needs_hand = False  # the loss reads the part SDFs at the pairs' points, not the hand surface points
 
@@ -40,23 +41,54 @@ class ContactTargets:
         return contact_loss(model, pose, self)
 
 
+@dataclass(frozen=True)
+class ContactCells:
+    """The contact loss's coarser point set: ``sites`` (n,) indices of well-spread object points
+    (farthest-point sampling) and ``cell`` (N,) the site nearest to each of the N points."""
+
+    sites: torch.Tensor
+    cell: torch.Tensor
+
+
+def contact_cells(object_points: torch.Tensor, n: int | None) -> ContactCells | None:
+    """The ``n`` sites of :class:`ContactCells` for object points (N, 3); None where ``n`` is
+    None or at least N (every point its own site)."""
+    from ..pointsets import farthest_point_sampling
+
+    pts = object_points.detach().cpu().double()
+    if n is None or n >= len(pts):
+        return None
+    sites = torch.as_tensor(farthest_point_sampling(pts.numpy(), n, start=0), dtype=torch.long)
+    cell = torch.cdist(pts, pts[sites]).argmin(1)  # (N,): ties to the lower site index
+    return ContactCells(sites, cell)
+
+
 def build_contact_targets(
     model: HandModel,
     object_points: torch.Tensor,
     maps: list[AlignedMaps],
     map_of_grasp: torch.Tensor,
     threshold: float,
+    cells: ContactCells | None = None,
 ) -> ContactTargets:
     """Pairs (k, b) with c^r_k p^r_kb above ``threshold`` in any map, weighted per grasp.
 
     A map whose pairs all lie at or below ``threshold`` (a faint sampled map) keeps its
     strongest ones instead, those above half its largest weight: otherwise its contact loss
     would be 0 whatever the pose and its untouched initial poses would rank best.
+
+    ``cells``: the pairs' weights are summed per (site, part) and the pairs lie at the sites:
+    the same total weight per map and part on n instead of N points, so a broad map costs
+    n / N of the part-distance evaluations (each point moves to a site at most a cell's
+    radius away). ``point_index`` then indexes the sites.
     """
     w_maps = torch.stack([m.contact[:, None] * m.part for m in maps])  # (K, N, Bp)
     peak = w_maps.flatten(1).amax(1)[:, None, None]  # (K, 1, 1)
     cut = torch.minimum(torch.full_like(peak, threshold), 0.5 * peak)
     w_maps = torch.where((w_maps > cut) & (w_maps > 0), w_maps, torch.zeros_like(w_maps))
+    if cells is not None:
+        w_maps = w_maps.new_zeros(w_maps.shape[0], len(cells.sites), w_maps.shape[2]).index_add_(1, cells.cell, w_maps)
+        object_points = object_points[cells.sites]
     used = (w_maps > 0).any(0)  # (N, Bp)
     k_idx, b_idx = torch.nonzero(used, as_tuple=True)
     weights_per_map = w_maps[:, k_idx, b_idx]  # (K, U)
@@ -96,19 +128,60 @@ def merge_contact_targets(parts: list[tuple[int, ContactTargets]]) -> ContactTar
     return ContactTargets(points=None, part=None, point_index=None, weights=None, groups=groups, order=order)
 
 
+@dataclass(frozen=True)
+class ContactEntries:
+    """Every grasp's pairs in one list: E (grasp, point, part) entries, the evaluation plan of
+    :meth:`~cedex.hands.shapes.ShapeSet.entry_table`, and a padded (B, Umax) layout of each
+    grasp's entries (``pad``: entry index, ``weight``: 0 at padding) for a fixed-order sum."""
+
+    points: torch.Tensor  # (E, 3)
+    plan: object
+    pad: torch.Tensor  # (B * Umax,)
+    weight: torch.Tensor  # (B, Umax)
+    valid: torch.Tensor  # (B, Umax) False at padding
+
+
+def contact_entries(model: HandModel, targets: ContactTargets, batch: int) -> ContactEntries:
+    """The :class:`ContactEntries` of ``targets``' groups for a batch of ``batch`` grasps."""
+    ta = model.tensor_args
+    grasp, points, part, weight, count = [], [], [], [], torch.zeros(batch, dtype=torch.long)
+    for g, pts, prt, w, _ in targets.groups:
+        Bk, Uk = w.shape
+        grasp.append(g.repeat_interleave(Uk))
+        points.append(pts.repeat(Bk, 1))
+        part.append(prt.repeat(Bk))
+        weight.append(w.reshape(-1))
+        count[g.cpu()] = Uk
+    grasp, points, part, weight = torch.cat(grasp), torch.cat(points), torch.cat(part), torch.cat(weight)
+    order = torch.argsort(grasp.cpu(), stable=True).to(grasp.device)  # entries grasp-major, in pair order
+    grasp, points, part, weight = grasp[order], points[order], part[order], weight[order]
+    umax = max(1, int(count.max()))
+    start = torch.cumsum(count, 0) - count  # (B,) first entry of each grasp
+    slot = torch.arange(umax)
+    valid = slot[None, :] < count[:, None]  # (B, Umax)
+    pad = torch.where(valid, start[:, None] + slot[None, :], torch.zeros_like(valid, dtype=torch.long))
+    w_pad = torch.zeros(batch, umax, dtype=weight.dtype, device=weight.device)
+    w_pad[valid.to(weight.device)] = weight
+    return ContactEntries(points, model.shapes.entry_table(grasp, part), pad.reshape(-1).to(ta.device), w_pad,
+                          valid.to(ta.device))
+
+
 def contact_loss(model: HandModel, pose: HandPose, targets: ContactTargets) -> torch.Tensor:
     """L_c = sum_k c_k sum_b p_kb |SDF_b(o_k)|, normalised by the map's total weight (metres).
 
-    One evaluation per contact map, on that map's grasps and pairs (a loop over maps, not grasps).
+    One evaluation for all grasps, each on its own map's pairs (:class:`ContactEntries`, built
+    on the first call): no loop over maps or grasps.
     """
-    out = []
-    for grasps, points, part, w, table in targets.groups:
-        if part.numel() == 0:
-            out.append(pose.links.new_zeros(len(grasps)))
-            continue
-        d = model.shapes.pair_sdf(pose.links.index_select(0, grasps), points, part, table)  # (Bk, Uk)
-        out.append((w * d.abs()).sum(-1) / w.sum(-1).clamp_min(1e-9))
-    return torch.cat(out).index_select(0, targets.order)
+    B = pose.links.shape[0]
+    if targets.entries is None or targets.entries.weight.shape[0] != B:
+        targets.entries = contact_entries(model, targets, B)
+    e = targets.entries
+    if e.points.shape[0] == 0:
+        return pose.links.new_zeros(B)
+    d = model.shapes.entry_sdf(pose.links, e.points, e.plan).abs()  # (E,)
+    d = d.index_select(0, e.pad).reshape(e.weight.shape)  # (B, Umax), padding reads entry 0
+    d = torch.where(e.valid, d, torch.zeros_like(d))
+    return (e.weight * d).sum(-1) / e.weight.sum(-1).clamp_min(1e-9)
 
 
 def object_sdf_at(sdf, points: torch.Tensor) -> torch.Tensor:

@@ -31,6 +31,7 @@ from .config import OptimizeConfig
 from .energies import (
     ContactTargets,
     build_contact_targets,
+    contact_cells,
     erf,
     merge_contact_targets,
     joint_limit,
@@ -383,8 +384,9 @@ def _aligned_targets(model: HandModel, tasks: list[ObjectTask], units: list[_Uni
     for t in order:
         maps = [tasks[t].maps[u.map] for u in units if u.task == t]
         map_of = torch.arange(len(maps)).repeat_interleave(M)
-        targets.append((offset, build_contact_targets(model, tasks[t].points.detach().cpu(), [_cpu(m) for m in maps],
-                                                      map_of, cfg.contact_threshold)))
+        points = tasks[t].points.detach().cpu()
+        targets.append((offset, build_contact_targets(model, points, [_cpu(m) for m in maps], map_of,
+                                                      cfg.contact_threshold, contact_cells(points, cfg.contact_points))))
         offset += len(map_of)
     return merge_contact_targets(targets)
 
