@@ -1,0 +1,75 @@
+"""Success per hand on one split of a finished run: the table that settings are chosen by.
+
+Settings are tuned on the train objects and the test objects are read once at the end, so a
+run's overall numbers (``results/stats``) are not the ones to choose by. This reads the run's
+filtered files (``{results}/filtered/{hand}/{object}.h5``) of the objects of one split of the
+object list and prints, per hand: grasps, the share held in pybullet's reference and strict
+profiles, and the ``no_contact`` failures; then the mean over hands.
+
+Usage: python tests/benchmarks/split_success.py RESULTS [RESULTS ...] [--split train]
+       [--objects config/objects.tsv] [--hands barrett allegro shadow robotiq3f] [--out table.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from cedex.io.filtered import read_filtered
+from cedex.objects.object_list import read_object_list
+
+
+def split_success(results: Path, object_ids: list[str], hands: list[str]) -> dict:
+    """{hand: {grasps, held, held_strict, no_contact}} over ``object_ids`` (those with a filtered file)."""
+    out = {}
+    for hand in hands:
+        row = {"grasps": 0, "held": 0, "held_strict": 0, "no_contact": 0, "objects": 0}
+        for oid in object_ids:
+            path = results / "filtered" / hand / f"{oid}.h5"
+            if not path.exists():
+                continue
+            f = read_filtered(path)
+            row["objects"] += 1
+            row["grasps"] += f.count
+            row["held"] += int(f.success.sum())
+            row["held_strict"] += int(f.success_strict.sum())
+            row["no_contact"] += sum(r == "no_contact" for r in f.failure_reason)
+        out[hand] = row
+    return out
+
+
+def main(argv=None) -> int:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("results", nargs="+", type=Path)
+    p.add_argument("--split", default="train")
+    p.add_argument("--objects", type=Path, default=Path("config/objects.tsv"))
+    p.add_argument("--hands", nargs="+", default=["barrett", "allegro", "shadow", "robotiq3f"])
+    p.add_argument("--out", type=Path)
+    a = p.parse_args(argv)
+    ids = [e.object_id for e in read_object_list(a.objects, check_files=False) if e.split == a.split]
+    report = {}
+    for res in a.results:
+        table = split_success(res, ids, a.hands)
+        report[str(res)] = table
+        print(f"{res} ({a.split}: {len(ids)} objects)")
+        rates = []
+        for hand, r in table.items():
+            if r["grasps"] == 0:
+                print(f"  {hand:10s} no filtered files")
+                continue
+            ref, strict = 100 * r["held"] / r["grasps"], 100 * r["held_strict"] / r["grasps"]
+            rates.append((ref, strict))
+            print(f"  {hand:10s} {r['grasps']:5d} grasps  hold {ref:5.1f} %  strict {strict:5.1f} %  "
+                  f"no_contact {r['no_contact']}")
+        if rates:
+            print(f"  mean over hands: hold {sum(x for x, _ in rates) / len(rates):.1f} %, "
+                  f"strict {sum(y for _, y in rates) / len(rates):.1f} %")
+    if a.out:
+        a.out.parent.mkdir(parents=True, exist_ok=True)
+        a.out.write_text(json.dumps(report, indent=2, sort_keys=True))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
