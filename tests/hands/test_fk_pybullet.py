@@ -102,3 +102,6 @@ def test_entry_sdf_equals_pair_sdf_grasp_by_grasp(hand):
     (want.clamp(max=1) * torch.linspace(0.5, 1.5, len(grasp), dtype=torch.float64)).sum().backward()
     assert torch.allclose(flat, want, atol=1e-12)
     assert torch.allclose(qq.grad, qs.grad, atol=1e-10)
+    with torch.no_grad():  # the nearest shapes evaluated again with autograd: the same bits as the min alone
+        plain = model.shapes.entry_sdf(model.forward(pos * 0.1, rot, q).links, pts, model.shapes.entry_table(grasp, part))
+    assert torch.equal(plain, flat.detach())

@@ -240,6 +240,28 @@ def test_per_map_contact_loss_equals_the_union_evaluation():
     assert torch.allclose(contact_loss(m, pose, t), want, rtol=1e-10, atol=1e-12)
 
 
+def test_srf_with_autograd_equals_the_dense_sum_over_every_pair():
+    """With a gradient SRF evaluates only the overlapping (pair, grasp) entries again; its value
+    and its gradient equal the dense sum over every pair of every grasp."""
+    m = HandModel.load("allegro", F64)
+    gen = torch.Generator().manual_seed(5)
+    q0 = m.lower + (m.upper - m.lower) * torch.rand(6, m.dof, generator=gen, dtype=torch.float64)
+    q = q0.clone().requires_grad_(True)
+    sparse = srf(m, pose_at(m, [0, 0, 0], q))
+    (sparse * torch.linspace(1, 2, 6, dtype=torch.float64)).sum().backward()
+    qd = q0.clone().requires_grad_(True)
+    kp = m.keypoints(pose_at(m, [0, 0, 0], qd))
+    i, j = m.keypoint_pairs[:, 0], m.keypoint_pairs[:, 1]
+    r = m.keypoint_radius
+    dense = torch.relu(r[i] + r[j] - (kp[:, i] - kp[:, j]).norm(dim=-1)).sum(-1) / len(m.part_names)
+    (dense * torch.linspace(1, 2, 6, dtype=torch.float64)).sum().backward()
+    assert float(dense.detach().max()) > 0 and bool((dense == 0).any())  # grasps with overlapping links and without
+    assert torch.allclose(sparse, dense, rtol=1e-12, atol=1e-15)
+    assert torch.allclose(q.grad, qd.grad, rtol=1e-10, atol=1e-12)
+    with torch.no_grad():
+        assert torch.allclose(srf(m, pose_at(m, [0, 0, 0], q0)), dense, rtol=1e-12, atol=1e-15)
+
+
 def test_batched_srf_equals_a_loop_over_grasps_and_pairs():
     """SRF of a batch (point-major keypoint gathers) equals a plain per-grasp, per-pair sum."""
     m = HandModel.load("allegro", F64)

@@ -234,17 +234,47 @@ class ShapeSet:
 
         link_poses: (B, L, 4, 4); points: (E, 3); ``plan`` from :meth:`entry_table`. The
         entries of every grasp (and contact map) in one evaluation per shape kind: what
-        :meth:`pair_sdf` computes per grasp group, without a call (and its graph) per group."""
+        :meth:`pair_sdf` computes per grasp group, without a call (and its graph) per group.
+
+        The min over a part's shapes is found without autograd; where ``link_poses`` needs a
+        gradient only each entry's nearest shape is evaluated again with autograd (E slots, not
+        E x S): the same value bit for bit, and the min's gradient (which flows to the nearest
+        shape alone; at an exact tie the min would split it)."""
         B, G = link_poses.shape[0], self.n_shapes
         to_local = self.to_local(link_poses).reshape(B * G, 4, 3)
-        cols = [link_poses.new_full((1,), float("inf"))]
-        for kind, (slots, qi, loc) in plan.groups.items():
-            g = self.groups[kind]
-            A = to_local.index_select(0, plan.grasp.index_select(0, qi) * G + g.index.index_select(0, loc))  # (T, 4, 3)
-            local = apply_to_local(points.index_select(0, qi), A)  # (T, 3)
-            cols.append(self._kind_sdf(kind, g, loc, local[None])[0])
-        out = torch.cat(cols).index_select(0, plan.gather)
-        return out.reshape(plan.Q, plan.S).amin(-1)
+        frames = {kind: plan.grasp.index_select(0, qi) * G + self.groups[kind].index.index_select(0, loc)
+                  for kind, (_, qi, loc) in plan.groups.items()}  # (T,) each slot's row of to_local
+
+        def kind_sdf(kind: str, qi: torch.Tensor, loc: torch.Tensor, frame: torch.Tensor, A: torch.Tensor):
+            local = apply_to_local(points.index_select(0, qi), A.index_select(0, frame))  # (T, 3)
+            return self._kind_sdf(kind, self.groups[kind], loc, local[None])[0]
+
+        with torch.no_grad():
+            A = to_local.detach()
+            cols = [link_poses.new_full((1,), float("inf"))]
+            cols += [kind_sdf(kind, qi, loc, frames[kind], A) for kind, (_, qi, loc) in plan.groups.items()]
+            out = torch.cat(cols).index_select(0, plan.gather).reshape(plan.Q, plan.S)
+            best, arg = out.min(-1)  # (E,)
+        if not to_local.requires_grad:
+            return best
+        # the nearest slot of every entry: its position in [inf, kind results...] -> (kind, slot of the kind)
+        pos = plan.gather.reshape(plan.Q, plan.S).gather(1, arg[:, None])[:, 0]  # (E,)
+        parts, order, start = [], [], 1
+        for kind, (_, qi, loc) in plan.groups.items():
+            T = qi.numel()
+            e = torch.nonzero((pos >= start) & (pos < start + T)).squeeze(1)
+            t = pos.index_select(0, e) - start
+            parts.append(kind_sdf(kind, qi.index_select(0, t), loc.index_select(0, t), frames[kind].index_select(0, t),
+                                  to_local))
+            order.append(e)
+            start += T
+        shapeless = torch.nonzero(pos == 0).squeeze(1)  # a part without shapes: +inf, no gradient
+        parts.append(best.index_select(0, shapeless))
+        order.append(shapeless)
+        d = torch.cat(parts)
+        inv = torch.empty_like(arg)
+        inv[torch.cat(order)] = torch.arange(len(inv), device=inv.device)
+        return d.index_select(0, inv)
 
     def _kind_sdf(self, kind: str, g: _Group, loc: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
         """Signed distance of points ``local`` (B, T, 3), each in the frame of shape ``loc[t]`` of kind group ``g``."""
