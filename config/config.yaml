@@ -1,4 +1,4 @@
-# The embedded default run: `snakemake --cores 2 all` (about 17 minutes on a 2-core laptop CPU).
+# The embedded default run: `snakemake --cores 2 all` (about 12 minutes on a 2-core laptop CPU).
 # Every key is checked against workflow/schemas/config.schema.yaml.
 seed: 0
 device: cpu          # cuda: optimize (and the CVAE stages) run on the GPU and ask Snakemake for one
@@ -10,7 +10,7 @@ hands:
   - allegro
   - shadow
   - robotiq3f
-shard_size: 4        # objects per ingest / optimize / filter job (larger for lists of over 4 x max_shards objects)
+shard_size: 8        # objects per ingest / optimize / filter job (larger for lists of over 8 x max_shards objects)
 threads:
   optimize: 1
   filter: 1
@@ -26,8 +26,8 @@ optimize:
   top_k: 2              # T grasps kept per map (the 2 lowest-energy of 4) -> K x T = 8 grasps per hand x object
   iterations: 200       # the paper's
   contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
-                        # on the 21 train objects 68.8 % instead of 65.6 % held, 0.76 instead of 1.06 job-s per grasp
-                        # at 200 instead of 100 iterations: README, "Grasp optimisation")
+                        # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations
+                        # and fewer job-seconds: README, "The workflow")
   penetration_iterations: 30
 sim:                    # the physics test: the reference protocol (src/cedex/sim/protocol.py), in pybullet
                         # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default); pybullet's six-direction test
