@@ -232,7 +232,7 @@ def test_per_map_contact_loss_equals_the_union_evaluation():
     maps = _patch_maps(m, pts, 3, 0.6, gen)
     map_of = torch.tensor([2, 0, 1, 0, 2, 1, 1])  # not grouped: the order is restored
     t = build_contact_targets(m, pts, maps, map_of, 0.05)
-    assert sum(len(p) for _, _, p, _, _ in t.groups) < 3 * t.points.shape[0]  # each map has fewer pairs than the union
+    assert sum(len(p) for _, _, p, _ in t.groups) < 3 * t.points.shape[0]  # each map has fewer pairs than the union
     pos0, rot0, q0 = initial_poses(m, pts, len(map_of), torch_generator(0, "t"))
     pose = m.forward(pos0, rot0, q0)
     d = m.part_sdf_pairs(pose, t.points, t.part)  # (B, U) over the union

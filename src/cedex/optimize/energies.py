@@ -21,17 +21,16 @@ class ContactTargets:
     points: (U, 3) object points; part: (U,) robot part of each pair; weights: (B, U)
     c^r_k p^r_kb of the grasp's contact map (0 for pairs of other maps). ``groups`` holds,
     per contact map, its grasps and its own pairs, gathered once: points (Uk, 3), parts
-    (Uk,), weights (Bk, Uk) and their padded shape table; the loss evaluates a grasp on its
-    map's pairs only, K times fewer than the union. Targets merged over several objects
-    (:func:`merge_contact_targets`) keep only ``groups`` and ``order`` (the union fields None).
+    (Uk,) and weights (Bk, Uk); the loss evaluates a grasp on its map's pairs only, K times
+    fewer than the union. Targets merged over several objects (:func:`merge_contact_targets`)
+    keep only ``groups`` (the union fields None).
     """
 
     points: torch.Tensor | None
     part: torch.Tensor | None
     point_index: torch.Tensor | None
     weights: torch.Tensor | None
-    groups: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor, object]]  # grasps, points, parts, weights, table
-    order: torch.Tensor  # (B,) position of each grasp in the concatenation of the groups' grasps
+    groups: list[tuple[torch.Tensor, torch.Tensor, torch.Tensor, torch.Tensor]]  # grasps, points, parts, weights
     entries: "ContactEntries | None" = None  # the loss's flat layout, built on its first evaluation
 
     needs_hand = False  # the loss reads the part SDFs at the pairs' points, not the hand surface points
@@ -97,24 +96,20 @@ def build_contact_targets(
     points = ta.tensor(object_points[k_idx])
     weights = ta.tensor(weights_per_map)[map_of_grasp.to(ta.device)]  # (B, U)
     map_of_grasp = map_of_grasp.cpu()
-    groups, members = [], []
+    groups = []
     for k in range(len(maps)):
         grasps = torch.nonzero(map_of_grasp == k).squeeze(1)
         if grasps.numel() == 0:
             continue
         pairs = torch.nonzero(weights_per_map[k] > 0).squeeze(1).to(ta.device)
         g = grasps.to(ta.device)
-        groups.append((g, points[pairs], part[pairs], weights[g][:, pairs], model.shapes.pair_table(part[pairs])))
-        members.append(grasps)
-    order = torch.empty(len(map_of_grasp), dtype=torch.long)
-    order[torch.cat(members)] = torch.arange(len(map_of_grasp))
+        groups.append((g, points[pairs], part[pairs], weights[g][:, pairs]))
     return ContactTargets(
         points=points,
         part=part,
         point_index=k_idx.to(ta.device),
         weights=weights,
         groups=groups,
-        order=order.to(ta.device),
     )
 
 
@@ -123,9 +118,8 @@ def merge_contact_targets(parts: list[tuple[int, ContactTargets]]) -> ContactTar
     at rows offset.. of the batch, in order. One object's targets are returned as they are."""
     if len(parts) == 1 and parts[0][0] == 0:
         return parts[0][1]
-    groups = [(g + off, pts, part, w, table) for off, t in parts for g, pts, part, w, table in t.groups]
-    order = torch.cat([t.order + off for off, t in parts])
-    return ContactTargets(points=None, part=None, point_index=None, weights=None, groups=groups, order=order)
+    groups = [(g + off, pts, part, w) for off, t in parts for g, pts, part, w in t.groups]
+    return ContactTargets(points=None, part=None, point_index=None, weights=None, groups=groups)
 
 
 @dataclass(frozen=True)
@@ -145,7 +139,7 @@ def contact_entries(model: HandModel, targets: ContactTargets, batch: int) -> Co
     """The :class:`ContactEntries` of ``targets``' groups for a batch of ``batch`` grasps."""
     ta = model.tensor_args
     grasp, points, part, weight, count = [], [], [], [], torch.zeros(batch, dtype=torch.long)
-    for g, pts, prt, w, _ in targets.groups:
+    for g, pts, prt, w in targets.groups:
         Bk, Uk = w.shape
         grasp.append(g.repeat_interleave(Uk))
         points.append(pts.repeat(Bk, 1))

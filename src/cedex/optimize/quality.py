@@ -56,7 +56,7 @@ def mapped_parts(targets: ContactTargets, batch: int, n_parts: int) -> torch.Ten
     """(batch, Bp) bool: the robot parts with a contact target of positive weight in each
     grasp's map, i.e. the parts the contact loss pulls onto the object."""
     out = torch.zeros(batch, n_parts, dtype=torch.bool)
-    for grasps, _points, part, w, _table in targets.groups:
+    for grasps, _points, part, w in targets.groups:
         hits = torch.zeros(len(grasps), n_parts, dtype=w.dtype, device=w.device)
         hits.index_add_(1, part, (w > 0).to(w.dtype))
         out[grasps.cpu()] = (hits > 0).cpu()
