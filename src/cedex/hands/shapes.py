@@ -29,6 +29,20 @@ def apply_to_local(x: torch.Tensor, A: torch.Tensor) -> torch.Tensor:
     return x[..., 0:1] * A[..., 0, :] + x[..., 1:2] * A[..., 1, :] + x[..., 2:3] * A[..., 2, :] + A[..., 3, :]
 
 
+def primitive_sdf(kind: str, local: torch.Tensor, prm: torch.Tensor) -> torch.Tensor:
+    """Signed distance of points ``local`` (..., 3) in their shape's frame to a sphere, box,
+    capsule or cylinder with parameters ``prm`` (..., P) broadcast against them -> (...)."""
+    if kind == "sphere":
+        return sdf_sphere(local, prm[..., 0])
+    if kind == "box":
+        return sdf_box(local, prm)
+    if kind == "capsule":
+        return sdf_capsule(local, prm[..., 0], prm[..., 1])
+    if kind == "cylinder":
+        return sdf_cylinder(local, prm[..., 0], prm[..., 1])
+    raise ValueError(f"primitive_sdf: not a primitive kind: {kind!r}")
+
+
 @dataclass(frozen=True)
 class PairPlan:
     """Which shapes each (point, part) pair needs: per kind, the slots in a (Q, S)
@@ -38,7 +52,8 @@ class PairPlan:
     S: int
     groups: dict
     gather: torch.Tensor | None = None  # (Q * S,) position of each slot in [inf, kind results...]
-    grasp: torch.Tensor | None = None  # (Q,) the grasp of each pair, in a plan of :meth:`ShapeSet.entry_table`
+    # per kind (T,): each slot's row of the (B * G, 4, 3) shape frames, in a plan of :meth:`ShapeSet.entry_table`
+    frames: dict | None = None
 
 
 @dataclass
@@ -148,17 +163,7 @@ class ShapeSet:
         to_local = self.to_local(link_poses)  # (B, G, 4, 3)
         for kind, g in self.groups.items():
             local = xh @ to_local.index_select(1, g.index)  # (B, Gk, N, 3)
-            prm = g.params[None, :, None, :]
-            if kind == "sphere":
-                d = sdf_sphere(local, prm[..., 0])
-            elif kind == "box":
-                d = sdf_box(local, prm)
-            elif kind == "capsule":
-                d = sdf_capsule(local, prm[..., 0], prm[..., 1])
-            elif kind == "cylinder":
-                d = sdf_cylinder(local, prm[..., 0], prm[..., 1])
-            else:
-                d = self._hull_sdf(g, local)
+            d = self._hull_sdf(g, local) if kind == "mesh" else primitive_sdf(kind, local, g.params[None, :, None, :])
             out[:, g.index] = d
         return out
 
@@ -227,7 +232,9 @@ class ShapeSet:
         """The plan of E (grasp, point, part) entries: :meth:`pair_table` of ``part_idx`` (E,),
         each entry evaluated in the pose of its own grasp ``grasp_idx`` (E,)."""
         plan = self.pair_table(part_idx)
-        return PairPlan(plan.Q, plan.S, plan.groups, plan.gather, grasp_idx)
+        frames = {kind: grasp_idx.index_select(0, qi) * self.n_shapes + self.groups[kind].index.index_select(0, loc)
+                  for kind, (_, qi, loc) in plan.groups.items()}  # (T,) each slot's row of to_local
+        return PairPlan(plan.Q, plan.S, plan.groups, plan.gather, frames)
 
     def entry_sdf(self, link_poses: torch.Tensor, points: torch.Tensor, plan: "PairPlan") -> torch.Tensor:
         """Signed distance of entry ``e``'s point to its part, in its grasp's pose: (E,).
@@ -240,10 +247,8 @@ class ShapeSet:
         gradient only each entry's nearest shape is evaluated again with autograd (E slots, not
         E x S): the same value bit for bit, and the min's gradient (which flows to the nearest
         shape alone; at an exact tie the min would split it)."""
-        B, G = link_poses.shape[0], self.n_shapes
-        to_local = self.to_local(link_poses).reshape(B * G, 4, 3)
-        frames = {kind: plan.grasp.index_select(0, qi) * G + self.groups[kind].index.index_select(0, loc)
-                  for kind, (_, qi, loc) in plan.groups.items()}  # (T,) each slot's row of to_local
+        to_local = self.to_local(link_poses).reshape(-1, 4, 3)  # (B * G, 4, 3)
+        frames = plan.frames
 
         def kind_sdf(kind: str, qi: torch.Tensor, loc: torch.Tensor, frame: torch.Tensor, A: torch.Tensor):
             local = apply_to_local(points.index_select(0, qi), A.index_select(0, frame))  # (T, 3)
@@ -278,16 +283,9 @@ class ShapeSet:
 
     def _kind_sdf(self, kind: str, g: _Group, loc: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
         """Signed distance of points ``local`` (B, T, 3), each in the frame of shape ``loc[t]`` of kind group ``g``."""
-        prm = g.params[loc][None]
-        if kind == "sphere":
-            return sdf_sphere(local, prm[..., 0])
-        if kind == "box":
-            return sdf_box(local, prm)
-        if kind == "capsule":
-            return sdf_capsule(local, prm[..., 0], prm[..., 1])
-        if kind == "cylinder":
-            return sdf_cylinder(local, prm[..., 0], prm[..., 1])
-        return self._hull_sdf_gather(g, loc, local)
+        if kind == "mesh":
+            return self._hull_sdf_gather(g, loc, local)
+        return primitive_sdf(kind, local, g.params[loc][None])
 
     def _hull_sdf_gather(self, g: _Group, loc: torch.Tensor, local: torch.Tensor) -> torch.Tensor:
         """Trilinear lookup with a different hull grid per column: local (B, T, 3) -> (B, T)."""

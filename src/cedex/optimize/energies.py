@@ -245,14 +245,13 @@ def srf(model: HandModel, pose: HandPose) -> torch.Tensor:
     i, j = pairs[:, 0].contiguous(), pairs[:, 1].contiguous()
     r = model.keypoint_radius
     reach = (r[i] + r[j])[:, None]  # (Q, 1)
-    if not kp.requires_grad:
-        dist = (kp.index_select(0, i) - kp.index_select(0, j)).norm(dim=-1)  # (Q, B)
-        return torch.relu(reach - dist).sum(0) / len(model.part_names)
-    # most pairs are apart: find the overlapping (pair, grasp) entries without autograd, then
-    # evaluate only those with it (the others add exact zeros to the value and the gradient)
     with torch.no_grad():
-        dist = (kp.index_select(0, i) - kp.index_select(0, j)).norm(dim=-1)
-        qa, ba = torch.nonzero(reach - dist > 0, as_tuple=True)  # (A,) pair, grasp
+        dist = (kp.index_select(0, i) - kp.index_select(0, j)).norm(dim=-1)  # (Q, B)
+    if not kp.requires_grad:
+        return torch.relu(reach - dist).sum(0) / len(model.part_names)
+    # most pairs are apart: the overlapping (pair, grasp) entries, found without autograd, are
+    # evaluated again with it (the others add exact zeros to the value and the gradient)
+    qa, ba = torch.nonzero(reach - dist > 0, as_tuple=True)  # (A,) pair, grasp
     B = kp.shape[1]
     flat = kp.reshape(-1, 3)  # (K * B, 3), row k * B + b
     d = (flat.index_select(0, i.index_select(0, qa) * B + ba) - flat.index_select(0, j.index_select(0, qa) * B + ba)).norm(dim=-1)
