@@ -25,3 +25,13 @@ def test_points_behind_the_origin_count_by_their_distance():
     pts = torch.tensor([[-1.0, 0.0, 0.0], [-0.2, 0.5, 0.0], [2.0, 0.3, 0.0]], dtype=torch.float64)
     dirs = torch.tensor([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], dtype=torch.float64)
     assert nearest_point_to_rays(pts, torch.zeros(3, dtype=torch.float64), dirs).tolist() == [2, 0]
+
+
+def test_chunked_rays_equal_one_ray_at_a_time():
+    g = torch.Generator().manual_seed(1)
+    pts = 0.03 * torch.randn(400, 3, generator=g, dtype=torch.float64)
+    dirs = torch.nn.functional.normalize(torch.randn(53, 3, generator=g, dtype=torch.float64), dim=-1)
+    origin = pts.mean(0)
+    one = torch.cat([nearest_point_to_rays(pts, origin, dirs[i:i + 1]) for i in range(dirs.shape[0])])
+    assert torch.equal(nearest_point_to_rays(pts, origin, dirs, chunk=7), one)
+    assert torch.equal(nearest_point_to_rays(pts, origin, dirs), one)

@@ -46,15 +46,14 @@ def nearest_point_to_rays(points: torch.Tensor, origin: torch.Tensor, dirs: torc
     rel = points - origin  # (N, 3)
     rel_t = rel.T.contiguous()
     n2 = (rel * rel).sum(-1)  # (N,)
-    dd = (dirs * dirs).sum(-1, keepdim=True)  # (M, 1)
     out = torch.empty(dirs.shape[0], dtype=torch.long, device=points.device)
-    # |rel - t d|^2 = |rel|^2 - t (2 s - t |d|^2) with s the projection on the ray, t = max(s, 0):
-    # (m, N) temporaries only, no (M, N, 3) feet, ``chunk`` rays at a time and in place, so the
-    # rows stay in cache (a dense map remaps every point: M = N)
+    # the squared distance to a unit ray is |rel|^2 - max(s, 0)^2, s the projection on it: three passes
+    # in place over (m, N) rows, ``chunk`` rays at a time so that they stay in cache (a dense map
+    # remaps every point: M = N); argmin is the slowest of the passes
     for a in range(0, dirs.shape[0], chunk):
         s = dirs[a:a + chunk] @ rel_t  # (m, N) projections on each ray
-        t = s.clamp_min(0.0)
-        s.mul_(2.0).sub_(t * dd[a:a + chunk]).mul_(t).neg_().add_(n2)
+        s.clamp_(min=0.0).square_()
+        torch.sub(n2, s, out=s)
         out[a:a + chunk] = s.argmin(dim=1)
     return out
 

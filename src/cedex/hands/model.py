@@ -264,7 +264,11 @@ class HandModel:
     def _reachable_pairs(self, i: np.ndarray, j: np.ndarray, n_configs: int = 512, margin: float = 0.003):
         """Keep keypoint pairs that come within ``margin`` of touching somewhere in the joint
         range (checked at seeded random configurations and both limits): a broad phase
-        that drops pairs which can never collide, such as a palm sphere and a far fingertip."""
+        that drops pairs which can never collide, such as a palm sphere and a far fingertip.
+
+        A broad phase first: a sphere about each link's keypoints bounds them all, so a keypoint that
+        stays ``margin`` + 0.1 mm from a link's sphere at every configuration pairs with none of its
+        keypoints (the 0.1 mm is far above float rounding); only the other pairs are measured, as before."""
         if len(i) == 0 or self.dof == 0:
             return i, j
         ta = self.tensor_args
@@ -274,19 +278,43 @@ class HandModel:
         lo = self.lower.detach().cpu().double()
         hi = self.upper.detach().cpu().double()
         q = ta.tensor(lo + (hi - lo) * u)
+        r = self.keypoint_radius
         with torch.no_grad():
             pose = HandPose(self.link_poses_local(q))
-            kp = self._apply(pose, self.keypoints_local, self._segments(self.keypoint_link))  # (C, K, 3)
-            r = self.keypoint_radius
-            ii = torch.as_tensor(i, device=ta.device)
-            jj = torch.as_tensor(j, device=ta.device)
-            closest = torch.full((len(i),), float("inf"), dtype=ta.dtype, device=ta.device)
-            for s in range(0, len(i), 65536):
+            segments = self._segments(self.keypoint_link)
+            kp = self._apply(pose, self.keypoints_local, segments)  # (C, K, 3)
+            far = self._far_from_links(pose, kp, segments, margin + 1e-4)  # (K, L)
+            links = self.keypoint_link.cpu().numpy()
+            near = ~(far[i, links[j]] | far[j, links[i]])
+            ii = torch.as_tensor(i[near], device=ta.device)
+            jj = torch.as_tensor(j[near], device=ta.device)
+            closest = torch.full((len(ii),), float("inf"), dtype=ta.dtype, device=ta.device)
+            for s in range(0, len(ii), 65536):
                 a, b = ii[s:s + 65536], jj[s:s + 65536]
                 d = (kp[:, a] - kp[:, b]).norm(dim=-1).amin(0) - r[a] - r[b]
                 closest[s:s + 65536] = d
         keep = (closest < margin).cpu().numpy()
-        return i[keep], j[keep]
+        return i[near][keep], j[near][keep]
+
+    def _far_from_links(self, pose: HandPose, kp: torch.Tensor, segments, gap: float) -> np.ndarray:
+        """(K, L) keypoint x link: True where the keypoint stays more than ``gap`` from every keypoint of
+        the link (surface to surface) at each of the C configurations of ``pose``, ``kp`` (C, K, 3) the
+        keypoints there. A sphere about the link's keypoints bounds them: the keypoint's distance to its
+        centre, less its radius (each keypoint's distance from the centre plus its own radius) and the
+        keypoint's own radius."""
+        local, r = self.keypoints_local, self.keypoint_radius
+        centres, radii, held = [], [], []
+        for link, a, b in segments:
+            c = local[a:b].mean(0)
+            centres.append(c)
+            radii.append(((local[a:b] - c).norm(dim=-1) + r[a:b]).amax())
+            held.append(link)
+        world = self._apply(pose, torch.stack(centres), [(link, k, k + 1) for k, link in enumerate(held)])  # (C, S, 3)
+        dist = torch.cdist(kp, world, compute_mode="donot_use_mm_for_euclid_dist").amin(0)  # (K, S)
+        bound = (dist - torch.stack(radii)[None, :] - r[:, None]).cpu().numpy()
+        far = np.zeros((kp.shape[1], len(self.link_names)), dtype=bool)
+        far[:, np.asarray(held)] = bound > gap
+        return far
 
     # ------------------------------------------------------------------ loading
     @classmethod
