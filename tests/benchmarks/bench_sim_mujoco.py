@@ -7,10 +7,13 @@ engine: grasps/s/core (grasps / CPU seconds of the test), success of each
 profile, and the agreement of the two engines per profile. With
 ``--old-objects DIR`` pybullet also runs on the object files in DIR (e.g. made
 with an earlier collision model) for the cost of the collision geometry.
-The load average is recorded beside the numbers (a loaded machine slows a core).
+With ``--run RESULTS`` the grasps are a workflow run's own instead (``RESULTS/grasps/{hand}/{id}.h5``
+on ``RESULTS/objects/{id}.h5``, every object of the hand unless ``--objects`` names some; ``--grasps``
+is then ignored: every grasp of each file). The load average is recorded beside the numbers (a
+loaded machine slows a core).
 
 Usage: python tests/benchmarks/bench_sim_mujoco.py [--hands allegro shadow] [--objects cube_m sphere_m]
-       [--grasps 8] [--out results/bench/sim_mujoco.json] [--old-objects DIR]
+       [--grasps 8] [--out results/bench/sim_mujoco.json] [--old-objects DIR] [--run RESULTS]
 """
 
 from __future__ import annotations
@@ -23,6 +26,7 @@ import time
 from pathlib import Path
 
 from bench_sim import add_sim_arguments, grasps_file, object_file, run_hands, workdir_of  # noqa: E402
+from per_process import run_per_hand  # noqa: E402
 
 
 def _timed(engine: str, hand, rec, g, cfg) -> tuple[float, dict]:
@@ -36,7 +40,8 @@ def _timed(engine: str, hand, rec, g, cfg) -> tuple[float, dict]:
     return time.process_time() - c0, res
 
 
-def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path, old_objects: str | None) -> dict:
+def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path, old_objects: str | None,
+            run: str | None = None) -> dict:
     import tempfile
 
     import numpy as np
@@ -52,6 +57,8 @@ def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path, old_
 
     model = HandModel.load(hand_name)
     cfg = SimConfig()
+    if run:
+        objects = objects or sorted(p.stem for p in (Path(run) / "grasps" / model.name).glob("*.h5"))
     load_before = os.getloadavg()[0]
     cpu = {"pybullet": 0.0, "mujoco": 0.0, "pybullet_old_objects": 0.0}
     flags = {e: {"reference": [], "strict": []} for e in ("pybullet", "mujoco")}
@@ -60,8 +67,12 @@ def run_one(hand_name: str, objects: list[str], grasps: int, workdir: Path, old_
     with tempfile.TemporaryDirectory() as tmp:
         hand = HandAsset.from_model(model, export_sim_urdfs(model.tree, tmp, model.name), cfg)
         for obj in objects:
-            rec = ObjectRecord.load(object_file(obj, workdir))
-            g = read_grasps(grasps_file(hand_name, obj, workdir, grasps))
+            if run:
+                rec = ObjectRecord.load(Path(run) / "objects" / f"{obj}.h5")
+                g = read_grasps(Path(run) / "grasps" / model.name / f"{obj}.h5")
+            else:
+                rec = ObjectRecord.load(object_file(obj, workdir))
+                g = read_grasps(grasps_file(hand_name, obj, workdir, grasps))
             row = {"grasps": g.count, "collision_vertices": int(len(rec.collision.vertices))}
             for engine in ("pybullet", "mujoco"):
                 s, res = _timed(engine, hand, rec, g, cfg)
@@ -97,10 +108,13 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     add_sim_arguments(ap, "results/bench/sim_mujoco.json")
     ap.add_argument("--old-objects", default=None, help="folder of other object files to time pybullet on")
+    ap.add_argument("--run", default=None, help="a workflow run's results folder: time its own grasps")
     a = ap.parse_args(argv)
     workdir = workdir_of(a)
+    if a.run and "--objects" not in (argv if argv is not None else sys.argv[1:]):
+        a.objects = []  # every object of the run
     if a.one:
-        print(json.dumps(run_one(a.one, a.objects, a.grasps, workdir, a.old_objects)))
+        print(json.dumps(run_one(a.one, a.objects, a.grasps, workdir, a.old_objects, a.run)))
         return 0
     def describe(r):
         return (f"{r['hand']:<10} {r['grasps']} grasps: pybullet {r['pybullet_grasps_per_s_per_core']:.2f}, "
@@ -108,7 +122,13 @@ def main(argv=None) -> int:
                 f"{100 * r['pybullet_reference_success_rate']:.0f} % / mujoco {100 * r['mujoco_reference_success_rate']:.0f} %"
                 f", agreement ref {100 * r['agreement_reference']:.0f} % strict {100 * r['agreement_strict']:.0f} %")
 
-    run_hands(__file__, a, workdir, describe, ["--old-objects", a.old_objects] if a.old_objects else [])
+    extra = ["--old-objects", a.old_objects] if a.old_objects else []
+    if a.run:
+        run_per_hand(__file__, a.hands, ["--grasps", str(a.grasps), "--out", a.out, "--workdir", str(workdir),
+                                         "--run", a.run, *(["--objects", *a.objects] if a.objects else []), *extra],
+                     describe, a.out)
+    else:
+        run_hands(__file__, a, workdir, describe, extra)
     return 0
 
 
