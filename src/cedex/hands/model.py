@@ -266,9 +266,10 @@ class HandModel:
         range (checked at seeded random configurations and both limits): a broad phase
         that drops pairs which can never collide, such as a palm sphere and a far fingertip.
 
-        A broad phase first: a sphere about each link's keypoints bounds them all, so a keypoint that
-        stays ``margin`` + 0.1 mm from a link's sphere at every configuration pairs with none of its
-        keypoints (the 0.1 mm is far above float rounding); only the other pairs are measured, as before."""
+        Keypoints against links first: a sphere about each link's keypoints bounds them all, so a
+        keypoint that stays ``margin`` + 0.1 mm from a link's sphere at every configuration pairs with
+        none of its keypoints (the 0.1 mm is far above float rounding); only the other pairs are
+        measured, as before."""
         if len(i) == 0 or self.dof == 0:
             return i, j
         ta = self.tensor_args
@@ -286,15 +287,16 @@ class HandModel:
             far = self._far_from_links(pose, kp, segments, margin + 1e-4)  # (K, L)
             links = self.keypoint_link.cpu().numpy()
             near = ~(far[i, links[j]] | far[j, links[i]])
-            ii = torch.as_tensor(i[near], device=ta.device)
-            jj = torch.as_tensor(j[near], device=ta.device)
+            i, j = i[near], j[near]
+            ii = torch.as_tensor(i, device=ta.device)
+            jj = torch.as_tensor(j, device=ta.device)
             closest = torch.full((len(ii),), float("inf"), dtype=ta.dtype, device=ta.device)
             for s in range(0, len(ii), 65536):
                 a, b = ii[s:s + 65536], jj[s:s + 65536]
                 d = (kp[:, a] - kp[:, b]).norm(dim=-1).amin(0) - r[a] - r[b]
                 closest[s:s + 65536] = d
         keep = (closest < margin).cpu().numpy()
-        return i[near][keep], j[near][keep]
+        return i[keep], j[keep]
 
     def _far_from_links(self, pose: HandPose, kp: torch.Tensor, segments, gap: float) -> np.ndarray:
         """(K, L) keypoint x link: True where the keypoint stays more than ``gap`` from every keypoint of
