@@ -11,13 +11,8 @@ from cedex.hands.model import HandModel, HandPose
 
 def _every_pair_measured(model: HandModel, i: np.ndarray, j: np.ndarray, margin: float = 0.003):
     """The closest approach of every candidate pair over the same configurations (no broad phase)."""
-    g = torch.Generator().manual_seed(0)
-    u = torch.rand(512, model.dof, generator=g, dtype=torch.float64)
-    u = torch.cat([u, torch.zeros(1, model.dof, dtype=torch.float64), torch.ones(1, model.dof, dtype=torch.float64)])
-    lo, hi = model.lower.double(), model.upper.double()
-    q = model.tensor_args.tensor(lo + (hi - lo) * u)
     with torch.no_grad():
-        pose = HandPose(model.link_poses_local(q))
+        pose = HandPose(model.link_poses_local(model.range_configurations(512)))
         kp = model._apply(pose, model.keypoints_local, model._segments(model.keypoint_link))
         r = model.keypoint_radius
         closest = torch.cat([(kp[:, a] - kp[:, b]).norm(dim=-1).amin(0) - r[a] - r[b]

@@ -273,15 +273,9 @@ class HandModel:
         if len(i) == 0 or self.dof == 0:
             return i, j
         ta = self.tensor_args
-        g = torch.Generator().manual_seed(0)
-        u = torch.rand(n_configs, self.dof, generator=g, dtype=torch.float64)
-        u = torch.cat([u, torch.zeros(1, self.dof, dtype=torch.float64), torch.ones(1, self.dof, dtype=torch.float64)])
-        lo = self.lower.detach().cpu().double()
-        hi = self.upper.detach().cpu().double()
-        q = ta.tensor(lo + (hi - lo) * u)
         r = self.keypoint_radius
         with torch.no_grad():
-            pose = HandPose(self.link_poses_local(q))
+            pose = HandPose(self.link_poses_local(self.range_configurations(n_configs)))
             segments = self._segments(self.keypoint_link)
             kp = self._apply(pose, self.keypoints_local, segments)  # (C, K, 3)
             far = self._far_from_links(pose, kp, segments, margin + 1e-4)  # (K, L)
@@ -297,6 +291,16 @@ class HandModel:
                 closest[s:s + 65536] = d
         keep = (closest < margin).cpu().numpy()
         return i[keep], j[keep]
+
+    def range_configurations(self, n: int = 512) -> torch.Tensor:
+        """(n + 2, D) joint configurations spanning the range: n seeded uniform draws, then the lower
+        and the upper limits (the configurations the self-collision pairs are measured at)."""
+        g = torch.Generator().manual_seed(0)
+        u = torch.rand(n, self.dof, generator=g, dtype=torch.float64)
+        u = torch.cat([u, torch.zeros(1, self.dof, dtype=torch.float64), torch.ones(1, self.dof, dtype=torch.float64)])
+        lo = self.lower.detach().cpu().double()
+        hi = self.upper.detach().cpu().double()
+        return self.tensor_args.tensor(lo + (hi - lo) * u)
 
     def _far_from_links(self, pose: HandPose, kp: torch.Tensor, segments, gap: float) -> np.ndarray:
         """(K, L) keypoint x link: True where the keypoint stays more than ``gap`` from every keypoint of
