@@ -1,4 +1,4 @@
-# The embedded default run: `snakemake --cores 2 all` (about 12 minutes on a 2-core laptop CPU).
+# The embedded default run: `snakemake --cores 2 all` (about 22 minutes on a 2-core laptop CPU).
 # Every key is checked against workflow/schemas/config.schema.yaml.
 seed: 0
 device: cpu          # cuda: optimize (and the CVAE stages) run on the GPU and ask Snakemake for one
@@ -22,8 +22,9 @@ contact:
   checkpoint: shipped   # shipped | trained | path/to/checkpoint.pt
   maps: 4               # K contact maps per object
 optimize:
-  n_init: 4             # M initial poses per map
-  top_k: 2              # T grasps kept per map (the 2 lowest-energy of 4) -> K x T = 8 grasps per hand x object
+  n_init: 16            # M initial poses per map (8 candidates per kept grasp, the paper's 32 -> 4; on the 21 train
+                        # objects 82.3 % held instead of 67.3 % with 4, 75.4 % with 8: README, "The workflow")
+  top_k: 2              # T grasps kept per map (by the pre-simulation tests, then energy) -> K x T = 8 grasps per hand x object
   iterations: 200       # the paper's
   contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
                         # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations

@@ -4,7 +4,9 @@ Settings are tuned on the train objects and the test objects are read once at th
 run's overall numbers (``results/stats``) are not the ones to choose by. This reads the run's
 filtered files (``{results}/filtered/{hand}/{object}.h5``) of the objects of one split of the
 object list and prints, per hand: grasps, the share held in pybullet's reference and strict
-profiles, and the ``no_contact`` failures; then the mean over hands.
+profiles, the ``no_contact`` failures and the diversity of the held grasps (the stats stage's
+pooled number, :func:`cedex.stats.hand.hand_stats`, over this split's objects only); then the
+mean over hands.
 
 Usage: python tests/benchmarks/split_success.py RESULTS [RESULTS ...] [--split train]
        [--objects config/objects.tsv] [--hands barrett allegro shadow robotiq3f] [--out table.json]
@@ -18,23 +20,29 @@ from pathlib import Path
 
 from cedex.io.filtered import read_filtered
 from cedex.objects.object_list import read_object_list
+from cedex.stats.hand import hand_stats
 
 
 def split_success(results: Path, object_ids: list[str], hands: list[str]) -> dict:
-    """{hand: {grasps, held, held_strict, no_contact}} over ``object_ids`` (those with a filtered file)."""
+    """{hand: {grasps, held, held_strict, no_contact, diversity}} over ``object_ids`` (those with a
+    filtered file; diversity None without one)."""
     out = {}
     for hand in hands:
-        row = {"grasps": 0, "held": 0, "held_strict": 0, "no_contact": 0, "objects": 0}
+        row = {"grasps": 0, "held": 0, "held_strict": 0, "no_contact": 0, "objects": 0, "diversity": None}
+        paths = []
         for oid in object_ids:
             path = results / "filtered" / hand / f"{oid}.h5"
             if not path.exists():
                 continue
+            paths.append(path)
             f = read_filtered(path)
             row["objects"] += 1
             row["grasps"] += f.count
             row["held"] += int(f.success.sum())
             row["held_strict"] += int(f.success_strict.sum())
             row["no_contact"] += sum(r == "no_contact" for r in f.failure_reason)
+        if paths:
+            row["diversity"] = hand_stats(hand, paths)["diversity"]["all"]
         out[hand] = row
     return out
 
@@ -59,12 +67,13 @@ def main(argv=None) -> int:
                 print(f"  {hand:10s} no filtered files")
                 continue
             ref, strict = 100 * r["held"] / r["grasps"], 100 * r["held_strict"] / r["grasps"]
-            rates.append((ref, strict))
+            rates.append((ref, strict, r["diversity"]))
             print(f"  {hand:10s} {r['grasps']:5d} grasps  hold {ref:5.1f} %  strict {strict:5.1f} %  "
-                  f"no_contact {r['no_contact']}")
+                  f"no_contact {r['no_contact']}  diversity {r['diversity']:.3f}")
         if rates:
-            print(f"  mean over hands: hold {sum(x for x, _ in rates) / len(rates):.1f} %, "
-                  f"strict {sum(y for _, y in rates) / len(rates):.1f} %")
+            n = len(rates)
+            print(f"  mean over hands: hold {sum(x[0] for x in rates) / n:.1f} %, "
+                  f"strict {sum(x[1] for x in rates) / n:.1f} %, diversity {sum(x[2] for x in rates) / n:.3f}")
     if a.out:
         a.out.parent.mkdir(parents=True, exist_ok=True)
         a.out.write_text(json.dumps(report, indent=2, sort_keys=True))
