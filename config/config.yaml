@@ -25,6 +25,8 @@ optimize:
   n_init: 16            # M initial poses per map (8 candidates per kept grasp, the paper's 32 -> 4; on the 21 train
                         # objects 82.3 % held instead of 67.3 % with 4, 75.4 % with 8: README, "The workflow")
   top_k: 2              # T grasps kept per map (by the pre-simulation tests, then energy) -> K x T = 8 grasps per hand x object
+  selection_friction: 0.3   # the selection's force-closure test with friction 0.3 (OptimizeConfig's default 1.0): on the
+                        # train objects 84.4 % held instead of 82.3 % (0.5: 83.8 %): README, "The workflow"
   iterations: 200       # the paper's
   contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
                         # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations

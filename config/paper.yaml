@@ -11,6 +11,7 @@ optimize:                       # every setting's base (paper.overrides change i
   top_k: 4                      # kept per map -> 8 x 4 = 32 grasps per hand x object
   iterations: 200               # the paper's
   contact_points: null          # every object point, as the paper (and docs/paper_results.md's runs)
+  selection_friction: 1.0       # the force-closure test of docs/paper_results.md's runs (the default run's is 0.3)
 paper:
   split: test                   # the tables' objects: the 7 test objects of config/objects.tsv
   # objects: [cube_s, pb_mug]   # or ids instead of the split
