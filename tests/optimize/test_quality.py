@@ -61,9 +61,9 @@ def _closure_by_lp(normals: np.ndarray, mu: float, edges: int = 32) -> bool:
     return True
 
 
-def test_closure_agrees_with_a_linear_program_on_random_contacts():
+@pytest.mark.parametrize("mu", [0.3, 0.5, 1.0])  # the default run's selection friction, 0.5, OptimizeConfig's
+def test_closure_agrees_with_a_linear_program_on_random_contacts(mu):
     rng = np.random.default_rng(0)
-    mu = 0.5
     bound = -math.sin(math.atan(mu))
     agree = checked = 0
     for _ in range(120):
