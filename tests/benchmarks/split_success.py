@@ -18,32 +18,24 @@ import argparse
 import json
 from pathlib import Path
 
-from cedex.io.filtered import read_filtered
 from cedex.objects.object_list import read_object_list
 from cedex.stats.hand import hand_stats
 
 
 def split_success(results: Path, object_ids: list[str], hands: list[str]) -> dict:
-    """{hand: {grasps, held, held_strict, no_contact, diversity}} over ``object_ids`` (those with a
-    filtered file; diversity None without one)."""
+    """{hand: {grasps, held, held_strict, no_contact, objects, diversity}} over ``object_ids``
+    (those with a filtered file), from the stats stage's own per-hand numbers (``hand_stats``);
+    zeros and diversity None for a hand without one."""
     out = {}
     for hand in hands:
-        row = {"grasps": 0, "held": 0, "held_strict": 0, "no_contact": 0, "objects": 0, "diversity": None}
-        paths = []
-        for oid in object_ids:
-            path = results / "filtered" / hand / f"{oid}.h5"
-            if not path.exists():
-                continue
-            paths.append(path)
-            f = read_filtered(path)
-            row["objects"] += 1
-            row["grasps"] += f.count
-            row["held"] += int(f.success.sum())
-            row["held_strict"] += int(f.success_strict.sum())
-            row["no_contact"] += sum(r == "no_contact" for r in f.failure_reason)
-        if paths:
-            row["diversity"] = hand_stats(hand, paths)["diversity"]["all"]
-        out[hand] = row
+        paths = [p for p in (results / "filtered" / hand / f"{oid}.h5" for oid in object_ids) if p.exists()]
+        if not paths:
+            out[hand] = {"grasps": 0, "held": 0, "held_strict": 0, "no_contact": 0, "objects": 0, "diversity": None}
+            continue
+        st = hand_stats(hand, paths)
+        out[hand] = {"grasps": st["n_grasps"], "held": st["n_success"], "held_strict": st["n_success_strict"],
+                     "no_contact": st["failure_reasons"].get("no_contact", 0), "objects": st["n_objects"],
+                     "diversity": st["diversity"]["all"]}
     return out
 
 
