@@ -27,6 +27,9 @@ optimize:
   top_k: 2              # T grasps kept per map (by the pre-simulation tests, then energy) -> K x T = 8 grasps per hand x object
   selection_friction: 0.3   # the selection's force-closure test with friction 0.3 (OptimizeConfig's default 1.0): on the
                         # train objects 84.4 % held instead of 82.3 % (0.5: 83.8 %): README, "The workflow"
+  selection_pool: object    # a map with fewer than top_k candidates that pass (not too deep, in force closure) fills its
+                        # rest with the object's other maps' passing ones (OptimizeConfig's default: map); on the train
+                        # objects Robotiq-3F's kept grasps held 76.8 % instead of 66.1 %: README, "The workflow"
   iterations: 200       # the paper's
   contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
                         # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations

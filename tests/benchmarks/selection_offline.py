@@ -11,10 +11,16 @@ object) hold and fail with ``no_contact``, against those that do not, and the su
 - ``depth_then_energy``: deeper than ``selection_max_penetration`` last, then the energy;
 - ``quality_without_step``: the quality order without the mapped-part level and without the
   penetration step (links in contact alone as the contact score);
-- ``quality_without_rule``: the quality order without the mapped-part level;
-- ``quality``: the quality order with it (the project's default).
+- ``quality_without_rule``: the quality order without the mapped-part level (the default,
+  ``selection_mapped_parts: false``);
+- ``quality``: the quality order with it;
+- ``pooled``: ``quality_without_rule`` with ``selection_pool: object`` (a map with fewer than
+  ``--top-k`` passing candidates fills its rest from the object's other maps' passing ones).
 
-Usage: python tests/benchmarks/selection_offline.py FILTERED.h5 [...] [--top-k 2] [--json out.json]
+``--friction`` judges force closure at another friction, from the recorded closure margin (as
+``selection_friction`` would).
+
+Usage: python tests/benchmarks/selection_offline.py FILTERED.h5 [...] [--top-k 2] [--friction MU] [--json out.json]
 """
 
 from __future__ import annotations
@@ -24,11 +30,13 @@ import json
 from collections import defaultdict
 from pathlib import Path
 
+import math
+
 import numpy as np
 import torch
 
 from cedex.io.filtered import read_filtered
-from cedex.optimize.quality import GraspQuality, selection_key
+from cedex.optimize.quality import GraspQuality, passes_selection, pooled_top_k, selection_key
 
 
 def _kept(key: np.ndarray, maps: np.ndarray, top_k: int) -> np.ndarray:
@@ -40,7 +48,17 @@ def _kept(key: np.ndarray, maps: np.ndarray, top_k: int) -> np.ndarray:
     return kept
 
 
-def evaluate_file(path: Path, top_k: int) -> dict:
+def _pooled(key: np.ndarray, passing: np.ndarray, maps: np.ndarray, top_k: int) -> np.ndarray:
+    """(G,) bool: the grasps :func:`pooled_top_k` keeps, the file's candidates grouped by map."""
+    ids = np.unique(maps)
+    rows = np.stack([np.nonzero(maps == k)[0] for k in ids])  # (K, M) file indices
+    chosen = pooled_top_k(torch.as_tensor(key[rows]), torch.as_tensor(passing[rows]), top_k).reshape(-1).numpy()
+    kept = np.zeros(len(key), dtype=bool)
+    kept[rows.reshape(-1)[chosen]] = True
+    return kept
+
+
+def evaluate_file(path: Path, top_k: int, friction: float | None = None) -> dict:
     """One file's candidates: rule pass/fail, success, no_contact, and each rule's kept set."""
     ff = read_filtered(path)
     g = ff.grasps
@@ -50,7 +68,8 @@ def evaluate_file(path: Path, top_k: int) -> dict:
     cfg = json.loads(g.attrs["config"])
     t = lambda k: torch.as_tensor(q[k])  # noqa: E731
     energy = torch.as_tensor(g.energy, dtype=torch.float64)
-    with_rule = GraspQuality(t("penetration_m"), t("links_in_contact"), t("closure_margin"), t("force_closure"),
+    closure = t("force_closure") if friction is None else t("closure_margin") > -math.sin(math.atan(friction))
+    with_rule = GraspQuality(t("penetration_m"), t("links_in_contact"), t("closure_margin"), closure,
                              t("untouched_parts"))
     without = GraspQuality(with_rule.penetration, with_rule.links_in_contact, with_rule.closure_margin,
                            with_rule.force_closure)
@@ -65,10 +84,12 @@ def evaluate_file(path: Path, top_k: int) -> dict:
         "quality": selection_key(energy, with_rule, cfg["selection_max_penetration"],
                                  cfg["selection_penetration_step"]).numpy(),
     }
+    pooled = _pooled(keys["quality_without_rule"], passes_selection(without, cfg["selection_max_penetration"]).numpy(),
+                     g.contact_index, top_k)
     reason = np.array(ff.failure_reason)
     return {"hand": g.attrs["hand"], "success": ff.success, "no_contact": reason == "no_contact",
             "passes": q["untouched_parts"] == 0,
-            "kept": {n: _kept(k, g.contact_index, top_k) for n, k in keys.items()}}
+            "kept": {**{n: _kept(k, g.contact_index, top_k) for n, k in keys.items()}, "pooled": pooled}}
 
 
 def summarise(files: list[dict]) -> dict:
@@ -97,9 +118,10 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("filtered", nargs="+", type=Path)
     ap.add_argument("--top-k", type=int, default=2, help="grasps kept per map")
+    ap.add_argument("--friction", type=float, help="force closure at this friction (default: the file's)")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args()
-    summary = summarise([evaluate_file(p, a.top_k) for p in a.filtered])
+    summary = summarise([evaluate_file(p, a.top_k, a.friction) for p in a.filtered])
     print(json.dumps(summary, indent=1))
     if a.json:
         a.json.write_text(json.dumps(summary, indent=1))

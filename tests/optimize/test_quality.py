@@ -15,7 +15,8 @@ from cedex.hands.model import HandModel, HandPose
 from cedex.optimize.config import OptimizeConfig
 from cedex.optimize.init import fibonacci_sphere
 from cedex.optimize.optimizer import optimize_grasps
-from cedex.optimize.quality import GraspQuality, closure_margin, grasp_quality, selection_key
+from cedex.optimize.quality import (GraspQuality, closure_margin, grasp_quality, passes_selection, pooled_top_k,
+                                   selection_key)
 from cedex.rotations import quat_wxyz_to_matrix
 from cedex.sim.penetration import initial_penetration
 from cedex.tensor_args import TensorArgs
@@ -266,3 +267,73 @@ def test_quality_selection_keeps_the_first_of_the_rank():
     assert np.array_equal(plain.init_index, every.init_index[np.argsort(every.energy, kind="stable")][:4])
     with pytest.raises(Exception, match="optimize.selection"):
         OptimizeConfig(selection="best")
+
+
+@pytest.mark.parametrize("seed", range(40))
+def test_pooled_selection_keeps_every_passing_candidate_it_can_and_borrows_the_best(seed):
+    """Random keys and pass flags (K maps x M candidates): the pooled rule keeps K x T distinct
+    candidates; as many passing ones as there are, up to K x T; each map's own best passing ones
+    (up to T); borrowed ones no worse than any passing candidate left out; a failing candidate only
+    in its own map's slots, and only its map's lowest-key failing ones. Where all or none pass it is
+    the per-map top T."""
+    g = torch.Generator().manual_seed(seed)
+    K, M = int(torch.randint(1, 6, (1,), generator=g)), int(torch.randint(2, 9, (1,), generator=g))
+    T = int(torch.randint(1, M + 1, (1,), generator=g))
+    key = torch.randn(K, M, generator=g, dtype=torch.float64)
+    passing = torch.rand(K, M, generator=g) < float(torch.rand(1, generator=g))
+    slots = pooled_top_k(key, passing, T)
+    assert slots.shape == (K, T)
+    flat = slots.reshape(-1).tolist()
+    assert len(set(flat)) == K * T
+    kept_pass = [i for i in flat if passing.reshape(-1)[i]]
+    assert len(kept_pass) == min(K * T, int(passing.sum()))
+    for k in range(K):
+        own_pass = [k * M + j for j in torch.argsort(key[k], stable=True).tolist() if passing[k, j]][:T]
+        assert set(own_pass) <= set(slots[k].tolist())
+        own_fail = [i for i in slots[k].tolist() if not passing.reshape(-1)[i]]
+        assert all(i // M == k for i in own_fail)
+        fail_order = [k * M + j for j in torch.argsort(key[k], stable=True).tolist() if not passing[k, j]]
+        assert own_fail == fail_order[:len(own_fail)]
+    borrowed = [i for k in range(K) for i in slots[k].tolist() if i // M != k]
+    left = [i for i in range(K * M) if passing.reshape(-1)[i] and i not in flat]
+    if borrowed and left:
+        assert max(float(key.reshape(-1)[i]) for i in borrowed) <= min(float(key.reshape(-1)[i]) for i in left)
+    top = torch.topk(key, T, dim=1, largest=False, sorted=True).indices + torch.arange(K)[:, None] * M
+    if bool(passing.all()) or not bool(passing.any()):
+        assert slots.tolist() == top.tolist()
+
+
+def test_pooled_selection_in_the_optimiser_equals_the_rule_on_every_candidate():
+    """Two maps on the cube, the second asking for the palm on the +z face: with
+    ``selection_pool: object`` the kept grasps are :func:`pooled_top_k` of every candidate's key and
+    pass flag (recomputed from the file that keeps them all), each with its own map's index, and
+    a map short of passing candidates holds ones of the other map."""
+    from tests.optimize.test_optimize import HALF
+
+    model, shape, pts, maps = _allegro_on_cube()
+    contact, part = opposing_maps(pts)
+    top = (pts[:, 2] > HALF * 0.99) & (torch.linalg.norm(pts[:, :2], dim=1) < 0.01)
+    contact[top], part[top] = 1.0, 0.0
+    part[top, HUMAN_PARTS.index("palm")] = 1.0
+    maps = maps + [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    # depth allowed to 5 cm: at 40 iterations most candidates are deeper than 1 cm, and the case needs passing ones
+    cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5, selection_mapped_parts=True,
+                         selection_max_penetration=0.05)
+    every = optimize_grasps(model, pts, shape, maps, cfg)
+    q = every.extra["quality"]
+    t = lambda k: torch.as_tensor(q[k])  # noqa: E731
+    qual = GraspQuality(t("penetration_m"), t("links_in_contact"), t("closure_margin"), t("force_closure"),
+                        t("untouched_parts"))
+    key = selection_key(torch.as_tensor(every.energy), qual, cfg.selection_max_penetration,
+                        cfg.selection_penetration_step)
+    passing = passes_selection(qual, cfg.selection_max_penetration)
+    rows = torch.stack([torch.nonzero(torch.as_tensor(every.contact_index) == k)[:, 0] for k in range(2)])  # (K, M)
+    assert 0 < int(passing[rows[1]].sum()) < 4 <= int(passing[rows[0]].sum()) - 4  # map 1 is short; map 0 can lend
+    want = rows.reshape(-1)[pooled_top_k(key[rows], passing[rows], 4).reshape(-1)]
+    pooled = optimize_grasps(model, pts, shape, maps, cfg.with_(top_k=4, selection_pool="object"))
+    ident = lambda r, idx: list(zip(r.contact_index[idx].tolist(), r.init_index[idx].tolist()))  # noqa: E731
+    assert ident(pooled, np.arange(8)) == ident(every, want.numpy())
+    assert pooled.contact_index[4:].tolist().count(0) > 0  # the short map's slots hold map 0's grasps
+    assert np.array_equal(pooled.q, every.q[want.numpy()])
+    with pytest.raises(Exception, match="optimize.selection_pool"):
+        OptimizeConfig(selection_pool="shard")

@@ -260,6 +260,9 @@ properties:
       selection_mapped_parts:
         type: boolean
         description: "rank grasps that leave a mapped part away from the object last but for depth (off: counted under quality/ only)"
+      selection_pool:
+        enum: [map, object]
+        description: "map: each map keeps its top_k of its own candidates; object: a map with fewer passing ones fills its rest from the object's other maps"
       lr_position: {$ref: "#/$defs/posnum"}
       lr_rotation: {$ref: "#/$defs/posnum"}
       lr_joints: {$ref: "#/$defs/posnum"}

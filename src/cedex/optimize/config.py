@@ -61,6 +61,9 @@ class OptimizeConfig:
     # off: on the train-split selection study (docs/paper_results.md) it lowered the kept grasps' success
     # from 76.7 % to 71.5 % (Barrett, Allegro, Shadow); the counts are recorded under quality/ either way
     selection_mapped_parts: bool = False
+    # map: each map's top_k from its own candidates; object: a map with fewer passing candidates
+    # (quality.passes_selection) than top_k fills its rest from the object's other maps' passing ones
+    selection_pool: str = "map"
     lr_position: float = 3e-3
     lr_rotation: float = 1e-2
     lr_joints: float = 3e-2
@@ -85,6 +88,8 @@ class OptimizeConfig:
             raise InputError(None, "optimize.physics_losses", f"one of {sorted(PHYSICS_LOSS_SETS)}", self.physics_losses)
         if self.selection not in ("quality", "energy"):
             raise InputError(None, "optimize.selection", "'quality' or 'energy'", self.selection)
+        if self.selection_pool not in ("map", "object"):
+            raise InputError(None, "optimize.selection_pool", "'map' or 'object'", self.selection_pool)
         for name in ("selection_max_penetration", "selection_contact_distance", "selection_friction"):
             if not getattr(self, name) >= 0:
                 raise InputError(None, f"optimize.{name}", "a number >= 0", getattr(self, name))

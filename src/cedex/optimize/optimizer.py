@@ -43,7 +43,8 @@ from .energies import (
     srf,
 )
 from .init import initial_poses
-from .quality import grasp_quality, log_rejections, mapped_parts, rejected_per_map, selection_key
+from .quality import (grasp_quality, log_rejections, mapped_parts, passes_selection, pooled_top_k, rejected_per_map,
+                      selection_key)
 
 log = logging.getLogger(__name__)
 
@@ -431,8 +432,12 @@ def _select(model: HandModel, task: ObjectTask, init, run: Descent, cfg: Optimiz
         ranked = quality if cfg.selection_mapped_parts else dataclasses.replace(quality, untouched_parts=None)
         key = selection_key(run.energy, ranked, cfg.selection_max_penetration, cfg.selection_penetration_step)
         extra = {"quality": quality}
-    top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
-    sel = (torch.arange(K, device=top.device)[:, None] * M + top).reshape(-1)
+    if "quality" in extra and cfg.selection_pool == "object":
+        passing = passes_selection(ranked, cfg.selection_max_penetration).reshape(K, M)
+        sel = pooled_top_k(key.reshape(K, M), passing, cfg.top_k).reshape(-1)  # (K x T,)
+    else:
+        top = torch.topk(key.reshape(K, M), k=cfg.top_k, dim=1, largest=False, sorted=True).indices  # (K, T)
+        sel = (torch.arange(K, device=top.device)[:, None] * M + top).reshape(-1)
     if "quality" in extra:
         log_rejections(extra["quality"], sel, K, "/".join(map(str, task.seed_keys)), cfg.selection_mapped_parts)
     return GraspResult(

@@ -146,6 +146,54 @@ def selection_key(energy: torch.Tensor, quality: GraspQuality, max_penetration: 
     return key + 2.0 * step * (top + 1.0) * (quality.penetration > max_penetration).to(energy.dtype)
 
 
+def passes_selection(quality: GraspQuality, max_penetration: float) -> torch.Tensor:
+    """(B,) bool: a grasp the selection would keep without reservation: no deeper than
+    ``max_penetration``, in force closure and, where the mapped-part rule ranks
+    (``untouched_parts`` given), every mapped part touching."""
+    ok = (quality.penetration <= max_penetration) & quality.force_closure
+    if quality.untouched_parts is not None:
+        ok = ok & (quality.untouched_parts == 0)
+    return ok
+
+
+def pooled_top_k(key: torch.Tensor, passing: torch.Tensor, top_k: int) -> torch.Tensor:
+    """(K, top_k) indices into the object's K x M candidates (map-major) of the grasps to keep.
+
+    key, passing: (K, M), a candidate's selection key (lower first) and whether it passes.
+    Each map keeps its ``top_k`` lowest-key passing candidates. A map with fewer gives its
+    free slots, maps in order, to the object's other passing candidates of lowest key (each
+    kept once): a grasp that holds for another of the object's maps is worth more than one
+    that does not for this one, and it keeps its own map's index. What no passing candidate
+    fills takes the map's own lowest-key remaining candidates, as without pooling. Ties go
+    to the lower index, so the choice is deterministic.
+    """
+    K, M = key.shape
+    order = torch.argsort(key.reshape(-1).double(), stable=True).tolist()  # the object's candidates, best first
+    flat_pass = passing.reshape(-1).tolist()
+    taken = [False] * (K * M)
+    slots: list[list[int]] = [[] for _ in range(K)]
+    for i in order:  # each map's own passing candidates
+        k = i // M
+        if flat_pass[i] and len(slots[k]) < top_k:
+            slots[k].append(i)
+            taken[i] = True
+    pool = iter([i for i in order if flat_pass[i] and not taken[i]])
+    for k in range(K):  # free slots to the object's best unused passing candidates
+        while len(slots[k]) < top_k:
+            i = next(pool, None)
+            if i is None:
+                break
+            slots[k].append(i)
+            taken[i] = True
+    for k in range(K):  # then the map's own best remaining candidates
+        own = (i for i in order if i // M == k and not taken[i])
+        while len(slots[k]) < top_k:
+            i = next(own)
+            slots[k].append(i)
+            taken[i] = True
+    return torch.tensor(slots, dtype=torch.long, device=key.device)
+
+
 def rejected_per_map(quality: GraspQuality, maps: int) -> torch.Tensor:
     """(K,) how many of each map's candidates (grasps map-major, B = K x M) the mapped-part rule rejects."""
     return quality.rejected.reshape(maps, -1).sum(1)
