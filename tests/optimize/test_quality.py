@@ -202,11 +202,8 @@ def test_untouched_mapped_parts_of_a_constructed_pose():
     assert grasp_quality(model, Plane(), both).untouched_parts is None
 
 
-def test_the_rule_counts_rejections_per_map_and_keeps_passing_candidates_first():
-    """Two maps on the cube: thumb/index opposed (every candidate reaches both), and the same with the
-    palm also mapped on the +z face (most candidates leave it away). The file's per-map rejection
-    counts equal the brute-force ones over all candidates, and each map keeps its passing candidates
-    before any rejected one, the rest filled with the fewest parts away."""
+def _allegro_on_cube_with_palm_map():
+    """The cube's opposed thumb/index map, and the same with the palm also mapped on the +z face."""
     from tests.optimize.test_optimize import HALF
 
     model, shape, pts, maps = _allegro_on_cube()
@@ -214,7 +211,15 @@ def test_the_rule_counts_rejections_per_map_and_keeps_passing_candidates_first()
     top = (pts[:, 2] > HALF * 0.99) & (torch.linalg.norm(pts[:, :2], dim=1) < 0.01)
     contact[top], part[top] = 1.0, 0.0
     part[top, HUMAN_PARTS.index("palm")] = 1.0
-    maps = maps + [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    return model, shape, pts, maps + [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+
+
+def test_the_rule_counts_rejections_per_map_and_keeps_passing_candidates_first():
+    """Two maps on the cube: thumb/index opposed (every candidate reaches both), and the same with the
+    palm also mapped on the +z face (most candidates leave it away). The file's per-map rejection
+    counts equal the brute-force ones over all candidates, and each map keeps its passing candidates
+    before any rejected one, the rest filled with the fewest parts away."""
+    model, shape, pts, maps = _allegro_on_cube_with_palm_map()
     cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5, selection_mapped_parts=True)
     every = optimize_grasps(model, pts, shape, maps, cfg)
     pose = _pose_of(model, every)
@@ -308,14 +313,7 @@ def test_pooled_selection_in_the_optimiser_equals_the_rule_on_every_candidate():
     ``selection_pool: object`` the kept grasps are :func:`pooled_top_k` of every candidate's key and
     pass flag (recomputed from the file that keeps them all), each with its own map's index, and
     a map short of passing candidates holds ones of the other map."""
-    from tests.optimize.test_optimize import HALF
-
-    model, shape, pts, maps = _allegro_on_cube()
-    contact, part = opposing_maps(pts)
-    top = (pts[:, 2] > HALF * 0.99) & (torch.linalg.norm(pts[:, :2], dim=1) < 0.01)
-    contact[top], part[top] = 1.0, 0.0
-    part[top, HUMAN_PARTS.index("palm")] = 1.0
-    maps = maps + [align_contacts(pts, contact, part, spec_mapping(model.spec))]
+    model, shape, pts, maps = _allegro_on_cube_with_palm_map()
     # depth allowed to 5 cm: at 40 iterations most candidates are deeper than 1 cm, and the case needs passing ones
     cfg = OptimizeConfig(n_init=12, top_k=12, iterations=40, penetration_iterations=5, selection_mapped_parts=True,
                          selection_max_penetration=0.05)
