@@ -75,3 +75,29 @@ def test_pybullet_loads_a_dynamic_body_that_falls(torus_record):
         np.testing.assert_allclose(np.subtract(aabb_hi, aabb_lo), rec.bbox_extent, atol=0.01)
     finally:
         p.disconnect(cid)
+
+
+@pytest.mark.parametrize("spec", ["builtin:cube_m", "builtin:torus_m"])
+def test_pybullet_distances_to_the_object_are_its_parts_own(spec):
+    """A 5 mm sphere (Bullet's sphere is exact) at known gaps outside a part's face reads that gap:
+    without ``collisionMargin: 0`` Bullet pads each convex hull by 1 mm and reads 1 mm less."""
+    import pybullet as p
+
+    rec = build_record(spec)
+    parts = [trimesh.convex.convex_hull(rec.collision.part(i).vertices) for i in range(rec.collision.n_parts)]
+    cid = p.connect(p.DIRECT)
+    try:
+        body = load_into_pybullet(rec, cid)
+        probe = p.createMultiBody(0, p.createCollisionShape(p.GEOM_SPHERE, radius=0.005, physicsClientId=cid),
+                                  basePosition=[0, 0, 1], physicsClientId=cid)
+        rng = np.random.default_rng(0)
+        for hull in parts:
+            for f in rng.choice(len(hull.faces), 6, replace=False):
+                for gap in (0.0005, 0.001, 0.003):
+                    x = hull.triangles_center[f] + hull.face_normals[f] * (0.005 + gap)
+                    true = min(-trimesh.proximity.signed_distance(h, [x])[0] for h in parts) - 0.005
+                    p.resetBasePositionAndOrientation(probe, x.tolist(), [0, 0, 0, 1], physicsClientId=cid)
+                    read = min(c[8] for c in p.getClosestPoints(probe, body, 0.05, physicsClientId=cid))
+                    assert read == pytest.approx(true, abs=1e-4), (spec, gap)
+    finally:
+        p.disconnect(cid)

@@ -290,8 +290,9 @@ def load_into_pybullet(
     """Create a dynamic multibody for ``record`` (an ObjectRecord) and return its body id.
 
     The body frame is the object frame (the centred mesh frame): the convex parts
-    sit at their stored coordinates, the inertial frame at the recorded COM along
-    the principal axes of the recorded inertia, with the recorded mass.
+    sit at their stored coordinates, without Bullet's collision margin (so its distances are
+    the parts' own), the inertial frame at the recorded COM along the principal axes of the
+    recorded inertia, with the recorded mass.
     """
     import pybullet as p
 
@@ -325,7 +326,9 @@ def load_into_pybullet(
         baseInertialFrameOrientation=[float(x) for x in q_xyzw],
         physicsClientId=client_id,
     )
-    kw = {"localInertiaDiagonal": [float(max(m, 1e-12)) for m in moments]}
+    # collisionMargin 0: Bullet pads a convex hull by its margin (pybullet's default 1 mm), which made
+    # the simulated object 1 mm larger on every side than its parts (the hand's primitives are exact)
+    kw = {"localInertiaDiagonal": [float(max(m, 1e-12)) for m in moments], "collisionMargin": 0.0}
     if lateral_friction is not None:
         kw["lateralFriction"] = float(lateral_friction)
     p.changeDynamics(body, -1, physicsClientId=client_id, **kw)
