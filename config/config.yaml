@@ -1,4 +1,4 @@
-# The embedded default run: `snakemake --cores 2 all` (about 22 minutes on a 2-core laptop CPU).
+# The embedded default run: `snakemake --cores 2 all` (22-28 minutes on a 2-core laptop CPU).
 # Every key is checked against workflow/schemas/config.schema.yaml.
 seed: 0
 device: cpu          # cuda: optimize (and the CVAE stages) run on the GPU and ask Snakemake for one
@@ -29,7 +29,8 @@ optimize:
                         # train objects 84.4 % held instead of 82.3 % (0.5: 83.8 %): README, "The workflow"
   selection_pool: object    # a map with fewer than top_k candidates that pass (not too deep, in force closure) fills its
                         # rest with the object's other maps' passing ones (OptimizeConfig's default: map); on the train
-                        # objects Robotiq-3F's kept grasps held 76.8 % instead of 66.1 %: README, "The workflow"
+                        # objects Robotiq-3F's kept grasps held 76.8 % instead of 66.1 % (pybullet with its former
+                        # 1 mm collision margin; 56.0 % without it): README, "The workflow"
   iterations: 200       # the paper's
   contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
                         # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations
