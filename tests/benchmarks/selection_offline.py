@@ -27,10 +27,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 from collections import defaultdict
 from pathlib import Path
-
-import math
 
 import numpy as np
 import torch
