@@ -238,7 +238,13 @@ self_collision:
     - [gripper_palm, gripper_fingerC_prox]
 controller:
   open: 0.0
-  close: 0.05
+  # close 1.0: every closing joint is driven to its closing limit (the gripper's "fully closed"
+  # command; the 0.1 N m drive limit is the grip). The reference validator's 0.05 moves a fingertip
+  # about 2 mm, short of fingers that stop 1-3 mm off the surface. The default run's grasps on the
+  # 21 train objects (168, pybullet, `tests/benchmarks/sim_agreement.py`), reference / strict %:
+  # 0.05 56.0 / 22.0, 0.1 63.1 / 22.6, 0.2 72.0 / 29.8, 0.3 78.0 / 36.3, 0.5 82.7 / 41.1,
+  # 0.7 86.3 / 45.8, 1.0 86.9 / 53.6 (chosen: the best mean of the two)
+  close: 1.0
   closing_direction:
     gripper_fingerB_knuckle: 0    # scissor knuckles: held
     gripper_fingerC_knuckle: 0
