@@ -59,6 +59,10 @@ def test_filtered_file_contract(pinch_grasps, tmp_path):
     assert f.extras["touched"].shape == (3, case.record.points.shape[0]) and f.extras["touched"][0].any()
     assert not f.extras["touched"][1].any()
     assert f.directions == ["+x", "-x", "+y", "-y", "+z", "-z"]
+    spec = case.model.spec  # the deltas the test drove the hand with: the spec's, or sim's where set
+    assert (f.attrs["open_delta"], f.attrs["close_delta"]) == (spec.controller_open, spec.controller_close)
+    assert SimConfig(close_delta=0.7).controller_deltas(spec) == (spec.controller_open, 0.7)
+    assert SimConfig(open_delta=0.0).controller_deltas(spec) == (0.0, spec.controller_close)
     with h5py.File(grasps, "r") as g, h5py.File(out, "r") as h:
         names = []
         g.visit(names.append)

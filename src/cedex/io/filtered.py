@@ -13,7 +13,8 @@ and ``strict/close_displacement_m`` (object motion while closing),
 stopped), ``touched (G,N)`` (object points within
 ``contact_distance`` of the hand at the grasp pose, for surface coverage), and
 attributes ``directions``, ``displacement_threshold``, ``contact_distance``,
-``failure_reasons`` (the vocabulary), ``sim_config`` (JSON), ``sim_engine``.
+``failure_reasons`` (the vocabulary), ``sim_config`` (JSON), ``open_delta`` and ``close_delta``
+(the controller's deltas the test used: the hand spec's unless ``sim`` set them), ``sim_engine``.
 
 With ``sim.engines`` naming MuJoCo (attributes ``sim_engines``, ``success_rule``,
 ``sim_engine_mujoco``): ``mujoco/success``, ``mujoco/success_strict`` (G) and, per

@@ -1,8 +1,8 @@
 """The physics test's parameters: frozen dataclasses with the reference defaults.
 
 docs/design.md, "The physics test" (after DRO-Grasp's and CEDex's Isaac Gym validator):
-gravity off, wrist fixed, fingers position-driven from slightly opened to slightly
-closed for 1 s, then 0.5 x mass newtons at the object's centre of mass along
+gravity off, wrist fixed, fingers position-driven from q opened by the hand's open
+delta toward q closed by its close delta for 1 s, then 0.5 x mass newtons at the object's centre of mass along
 +x, -x, +y, -y, +z, -z for 1 s each; success while the displacement stays under
 2 cm. Friction 3.0 on hand and object, density 500 kg/m^3, 1/100 s steps with
 2 substeps. A strict profile (friction 1.0, 0.5 g x mass) runs beside it.
@@ -247,6 +247,12 @@ class SimConfig:
     def force_iterations(self) -> int:
         """pybullet's solver iterations in the force phases."""
         return self.solver_iterations if self.force_solver_iterations is None else self.force_solver_iterations
+
+    def controller_deltas(self, spec) -> tuple[float, float]:
+        """The (open, close) deltas the test drives a hand with: ``open_delta`` / ``close_delta`` where
+        set, else the hand spec's ``controller`` values (``spec``: a :class:`~cedex.hands.spec.HandSpec`)."""
+        return (float(spec.controller_open if self.open_delta is None else self.open_delta),
+                float(spec.controller_close if self.close_delta is None else self.close_delta))
 
     @property
     def close_steps(self) -> int:

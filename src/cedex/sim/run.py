@@ -161,6 +161,7 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
                                       unit_quats(grasps), grasps.q, res.profiles["reference"].success, config,
                                       robustness, workers, progress)
     ref, strict = res.profiles["reference"], res.profiles["strict"]
+    open_delta, close_delta = config.controller_deltas(model.spec)
     import pybullet
 
     extras = {
@@ -198,6 +199,7 @@ def run_filter(hand: str | Path, grasps_path: str | Path, object_path: str | Pat
             "contact_distance": float(config.contact_distance),
             "failure_reasons": failure_reasons(config),
             "sim_config": json.dumps(config.to_dict(), sort_keys=True),
+            "open_delta": open_delta, "close_delta": close_delta,
             "sim_engine": f"pybullet (API {pybullet.getAPIVersion()})",
             **engine_attrs(config),
             **({"robustness_config": json.dumps(robustness.to_dict(), sort_keys=True)} if labels is not None else {}),

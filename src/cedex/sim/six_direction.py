@@ -1,9 +1,10 @@
 """The six-direction test of one grasp under one profile.
 
-Closing: the hand starts at q_open (slightly opened from q) and its drives pull
-toward q_close (slightly closed from q) for ``close_duration``; the target is
-q_close from the first step, as in the reference validator, and the drives'
-first-order response (:class:`.protocol.DriveConfig`) makes the motion smooth.
+Closing: the hand starts at q_open (opened from q by the open delta) and its drives pull
+toward q_close (closed from q by the close delta; 1.0 is the closing limits) for
+``close_duration``; the target is q_close from the first step, as in the reference
+validator, and the drives' first-order response (:class:`.protocol.DriveConfig`)
+makes the motion smooth.
 Then a force of ``force_per_mass`` x mass N is applied at the object's centre
 of mass along each of ``directions`` in turn (world = object frame axes),
 ``force_duration`` each, the drives still pulling. The default order is

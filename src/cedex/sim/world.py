@@ -69,6 +69,7 @@ class HandAsset:
         A, b = model.coupling_np
         lo, hi = model.limits_np
         kinds = {j.name: j.kind for j in model.tree.joints}
+        open_delta, close_delta = cfg.controller_deltas(model.spec)
         return cls(
             name=model.name,
             urdfs=tuple(str(Path(u).resolve()) for u in urdfs),
@@ -80,8 +81,8 @@ class HandAsset:
             lower=np.asarray(lo, dtype=np.float64),
             upper=np.asarray(hi, dtype=np.float64),
             closing_direction=np64(model.closing_direction),
-            open_delta=float(model.spec.controller_open if cfg.open_delta is None else cfg.open_delta),
-            close_delta=float(model.spec.controller_close if cfg.close_delta is None else cfg.close_delta),
+            open_delta=open_delta,
+            close_delta=close_delta,
         )
 
     @property
