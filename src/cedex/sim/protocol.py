@@ -2,9 +2,9 @@
 
 docs/design.md, "The physics test" (after DRO-Grasp's and CEDex's Isaac Gym validator):
 gravity off, wrist fixed, fingers position-driven from q opened by the hand's open
-delta toward q closed by its close delta for 1 s, then 0.5 x mass newtons at the object's centre of mass along
-+x, -x, +y, -y, +z, -z for 1 s each; success while the displacement stays under
-2 cm. Friction 3.0 on hand and object, density 500 kg/m^3, 1/100 s steps with
+delta toward q closed by its close delta for 1 s, then 0.5 x mass newtons at the
+object's centre of mass along +x, -x, +y, -y, +z, -z for 1 s each; success while the
+displacement stays under 2 cm. Friction 3.0 on hand and object, density 500 kg/m^3, 1/100 s steps with
 2 substeps. A strict profile (friction 1.0, 0.5 g x mass) runs beside it.
 
 Everything here is configuration: ``SimConfig.from_dict`` / ``from_yaml`` take a
