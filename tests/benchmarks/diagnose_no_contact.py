@@ -80,8 +80,9 @@ def diagnose_file(path: Path, objects: Path, touch: float) -> list[dict]:
     sdf = record.sdf(TensorArgs(dtype=torch.float64))
     lo, hi = model.limits_np
     closing = model.closing_direction.double().numpy()
-    close = float(model.spec.controller_close)
-    opened = float(model.spec.controller_open)
+    # the deltas the test used (recorded since the attributes exist; older files: the spec's)
+    close = float(ff.attrs.get("close_delta", model.spec.controller_close))
+    opened = float(ff.attrs.get("open_delta", model.spec.controller_open))
     names = list(model.part_names)
     mapped = file_mapped_parts(model, record, g)
     rows = []
