@@ -18,9 +18,12 @@ object) hold and fail with ``no_contact``, against those that do not, and the su
   ``--top-k`` passing candidates fills its rest from the object's other maps' passing ones).
 
 ``--friction`` judges force closure at another friction, from the recorded closure margin (as
-``selection_friction`` would).
+``selection_friction`` would). ``--penetration-steps`` and ``--max-penetrations`` (m) add the pooled
+rule at each pair of other ``selection_penetration_step`` and ``selection_max_penetration`` values
+(rows ``pooled_step{S}_max{P}``).
 
-Usage: python tests/benchmarks/selection_offline.py FILTERED.h5 [...] [--top-k 2] [--friction MU] [--json out.json]
+Usage: python tests/benchmarks/selection_offline.py FILTERED.h5 [...] [--top-k 2] [--friction MU]
+       [--penetration-steps 0.002 0.001] [--max-penetrations 0.01 0.004] [--json out.json]
 """
 
 from __future__ import annotations
@@ -57,7 +60,8 @@ def _pooled(key: np.ndarray, passing: np.ndarray, maps: np.ndarray, top_k: int) 
     return kept
 
 
-def evaluate_file(path: Path, top_k: int, friction: float | None = None) -> dict:
+def evaluate_file(path: Path, top_k: int, friction: float | None = None, steps: list[float] = (),
+                  max_penetrations: list[float] = ()) -> dict:
     """One file's candidates: rule pass/fail, success, no_contact, and each rule's kept set."""
     ff = read_filtered(path)
     g = ff.grasps
@@ -85,10 +89,16 @@ def evaluate_file(path: Path, top_k: int, friction: float | None = None) -> dict
     }
     pooled = _pooled(keys["quality_without_rule"], passes_selection(without, cfg["selection_max_penetration"]).numpy(),
                      g.contact_index, top_k)
+    variants = {}
+    for st in steps or [cfg["selection_penetration_step"]]:
+        for mp in max_penetrations or [cfg["selection_max_penetration"]]:
+            if steps or max_penetrations:
+                key = selection_key(energy, without, mp, st).numpy()
+                variants[f"pooled_step{st:g}_max{mp:g}"] = _pooled(key, passes_selection(without, mp).numpy(), g.contact_index, top_k)
     reason = np.array(ff.failure_reason)
     return {"hand": g.attrs["hand"], "success": ff.success, "no_contact": reason == "no_contact",
             "passes": q["untouched_parts"] == 0,
-            "kept": {**{n: _kept(k, g.contact_index, top_k) for n, k in keys.items()}, "pooled": pooled}}
+            "kept": {**{n: _kept(k, g.contact_index, top_k) for n, k in keys.items()}, "pooled": pooled, **variants}}
 
 
 def summarise(files: list[dict]) -> dict:
@@ -118,9 +128,11 @@ def main() -> None:
     ap.add_argument("filtered", nargs="+", type=Path)
     ap.add_argument("--top-k", type=int, default=2, help="grasps kept per map")
     ap.add_argument("--friction", type=float, help="force closure at this friction (default: the file's)")
+    ap.add_argument("--penetration-steps", type=float, nargs="*", default=[], help="other selection_penetration_step values (m)")
+    ap.add_argument("--max-penetrations", type=float, nargs="*", default=[], help="other selection_max_penetration values (m)")
     ap.add_argument("--json", type=Path)
     a = ap.parse_args()
-    summary = summarise([evaluate_file(p, a.top_k, a.friction) for p in a.filtered])
+    summary = summarise([evaluate_file(p, a.top_k, a.friction, a.penetration_steps, a.max_penetrations) for p in a.filtered])
     print(json.dumps(summary, indent=1))
     if a.json:
         a.json.write_text(json.dumps(summary, indent=1))

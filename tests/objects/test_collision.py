@@ -44,6 +44,45 @@ def test_voxel_decomposition_follows_the_shape():
     assert not any(p.contains([[0.0, 0.0, 0.0]])[0] for p in parts)
 
 
+def _hollow_box():
+    """A closed box with 3 mm walls (a camera body or a closed can, as grid_shell substitutes are)."""
+    return trimesh.creation.box(extents=(0.08, 0.04, 0.05)).difference(trimesh.creation.box(extents=(0.074, 0.034, 0.044)))
+
+
+def test_voxel_fit_parts_stay_within_their_tolerance_of_a_thin_walled_object():
+    from cedex.objects.collision_error import surface_deviation
+    from cedex.objects.sdf import compute_sdf
+
+    box = _hollow_box()
+    sdf = compute_sdf(box, 64)  # spacing 1.6 mm: the wall is two voxels thick
+    fit = convex_decomposition(box, CollisionSettings(method="voxel_fit"), sdf=sdf, thin=True)
+    old = convex_decomposition(box, CollisionSettings(method="voxel"), sdf=sdf, thin=True)
+    assert fit.method == "voxel_fit" and old.method == "voxel"
+    dev_fit, dev_old = surface_deviation(fit, box, n=4000), surface_deviation(old, box, n=4000)
+    # the volume-excess rule's parts are slabs through the wall that bridge the hollow and reach out of it
+    assert np.quantile(dev_old.parts_to_surface, 0.99) > 0.005
+    # split by how far the hulls reach out (1 mm, measured on the grid), they stay within about that, exactly
+    # measured; and they cover the surface as well (nowhere more than the grid's resolution short of it)
+    assert np.quantile(dev_fit.parts_to_surface, 0.99) < 0.0015
+    assert dev_fit.parts_to_surface.max() < 0.0025
+    assert np.quantile(dev_fit.surface_to_parts, 0.99) < 0.001
+    again = convex_decomposition(box, CollisionSettings(method="voxel_fit"), sdf=sdf, thin=True)
+    assert np.array_equal(fit.vertices, again.vertices)
+
+
+def test_voxel_fit_keeps_the_gap_between_two_prongs_free():
+    """A U: a cut across both prongs leaves one piece of two disconnected prongs, which voxel_fit parts."""
+    base = trimesh.creation.box(extents=(0.06, 0.02, 0.01))
+    prongs = [trimesh.creation.box(extents=(0.01, 0.02, 0.05), transform=trimesh.transformations.translation_matrix([x, 0, 0.03]))
+              for x in (-0.025, 0.025)]
+    u = trimesh.boolean.union([base, *prongs])
+    parts = convex_decomposition(u, CollisionSettings(method="voxel_fit"))
+    gap = [[0.0, 0.0, z] for z in (0.015, 0.03, 0.045)]  # between the prongs, above the base
+    assert not any(parts.part(i).contains(gap).any() for i in range(parts.n_parts))
+    vol = sum(parts.part(i).volume for i in range(parts.n_parts))
+    assert u.volume * 0.8 < vol < u.volume * 1.2
+
+
 @pytest.fixture(scope="module")
 def torus_record():
     return build_record("builtin:torus_m", config=IngestConfig(collision=CollisionSettings(method="voxel")))

@@ -90,7 +90,7 @@ properties:
       n_points: {type: integer, minimum: 64}
       sdf_resolution: {type: integer, minimum: 16, maximum: 256}
       density: {type: number, exclusiveMinimum: 0}
-      collision: {enum: [auto, coacd, voxel, split, hull]}
+      collision: {enum: [auto, coacd, voxel, voxel_fit, split, hull]}
 
   contact:
     type: object

@@ -139,7 +139,8 @@ WATERTIGHT_FACES = "watertight/faces"  # (Fw,3)
 # collision/: P convex parts concatenated. Part p has vertices
 # collision/vertices[part_vertex_offsets[p]:part_vertex_offsets[p+1]] and faces
 # collision/faces[part_face_offsets[p]:part_face_offsets[p+1]], whose indices are
-# GLOBAL (into collision/vertices). Attribute collision@method: coacd | convex_hull | single_hull.
+# GLOBAL (into collision/vertices). Attribute collision@method: coacd | voxel | voxel_fit | split | convex_hull
+# | single_hull.
 COLLISION_VERTICES = "collision/vertices"  # (Vc,3)
 COLLISION_FACES = "collision/faces"  # (Fc,3)
 COLLISION_PART_VERTEX_OFFSETS = "collision/part_vertex_offsets"  # (P+1,)

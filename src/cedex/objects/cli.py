@@ -57,7 +57,7 @@ def _ingest_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--sdf-resolution", type=int, default=None, help="SDF grid size R (default 64)")
     p.add_argument("--density", type=float, default=None, help="kg/m^3 (default 500)")
     p.add_argument("--seed", type=int, default=None, help="global seed (default 0)")
-    p.add_argument("--collision", choices=("auto", "coacd", "voxel", "split", "hull"), default=None,
+    p.add_argument("--collision", choices=("auto", "coacd", "voxel", "voxel_fit", "split", "hull"), default=None,
                    help="convex decomposition: auto (default: CoACD for closed meshes, voxels for thin shells)")
 
 

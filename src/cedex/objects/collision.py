@@ -37,10 +37,16 @@ class CollisionSettings:
     # auto: CoACD for closed sources, the voxel decomposition for grid_shell substitutes
     # (thin walls: CoACD needs 5-90 s there and would mostly hit the timeout)
     # split: planes cut the solid until every hull is within surface_tolerance (objects.plane_split; many parts)
-    method: str = "auto"  # auto | coacd | voxel | split | hull
+    # voxel_fit: the voxel decomposition split by how far its hulls reach outside the solid (voxel_fit_tolerance),
+    # each piece's disconnected parts apart: thin walls' parts no longer bridge their hollows (more parts)
+    method: str = "auto"  # auto | coacd | voxel | voxel_fit | split | hull
     split_max_parts: int = 256
     voxel_max_parts: int = 32
     voxel_concavity: float = 0.1  # split a part while hull volume exceeds its solid volume by this fraction
+    voxel_fit_max_parts: int = 128
+    voxel_fit_tolerance: float = 1e-3  # m: split a part while its hull reaches more than this outside the solid
+    voxel_fit_resolution: int | None = 128  # its own SDF grid of the substitute (None: the ingest's): at 64 thin walls
+    # and blades miss voxels, and the parts miss the surface there
 
 
 @dataclass(frozen=True)
@@ -49,7 +55,7 @@ class ConvexParts:
     faces: np.ndarray  # (F,3) GLOBAL indices into vertices
     part_vertex_offsets: np.ndarray  # (P+1,)
     part_face_offsets: np.ndarray  # (P+1,)
-    method: str  # coacd | voxel | split | convex_hull | single_hull
+    method: str  # coacd | voxel | voxel_fit | split | convex_hull | single_hull
 
     @property
     def n_parts(self) -> int:
@@ -131,12 +137,22 @@ def convex_decomposition(
             return ConvexParts.from_meshes(parts, "coacd")
         except Exception as e:
             log.warning("CoACD gave no decomposition (%s); using the voxel decomposition", e)
-    elif method != "voxel":
-        raise ValueError(f"collision method: expected auto, coacd, voxel, split or hull, got {settings.method!r}")
+    elif method not in ("voxel", "voxel_fit"):
+        raise ValueError(f"collision method: expected auto, coacd, voxel, voxel_fit, split or hull, got {settings.method!r}")
     try:
-        parts = voxel_decomposition(mesh, sdf, settings.voxel_max_parts, settings.voxel_concavity)
+        if method == "voxel_fit":
+            if settings.voxel_fit_resolution is not None:
+                from .sdf import compute_sdf
+
+                sdf = compute_sdf(mesh, resolution=settings.voxel_fit_resolution)
+            parts = voxel_decomposition(mesh, sdf, settings.voxel_fit_max_parts, tolerance=settings.voxel_fit_tolerance)
+        else:
+            parts = voxel_decomposition(mesh, sdf, settings.voxel_max_parts, settings.voxel_concavity)
+            method = "voxel"
         parts = [fitted_convex_hull(p.vertices, settings.surface_tolerance, settings.max_ch_vertex) for p in parts]
-        return ConvexParts.from_meshes(parts, "voxel")
+        if method == "voxel_fit":  # a thin piece's fitted hull can come out flat: no solid to collide with
+            parts = [p for p in parts if len(p.faces) >= 4 and p.volume > 0]
+        return ConvexParts.from_meshes(parts, method)
     except Exception as e:  # pragma: no cover - qhull on degenerate input
         log.warning("voxel decomposition failed (%s); using the convex hull", e)
         return ConvexParts.from_meshes([hull], "convex_hull")
@@ -199,15 +215,21 @@ def _run_coacd(mesh: trimesh.Trimesh, settings: CollisionSettings, seed: int) ->
 
 
 def voxel_decomposition(mesh: trimesh.Trimesh, sdf=None, max_parts: int = 32, concavity: float = 0.1,
-                        resolution: int = 48) -> list[trimesh.Trimesh]:
+                        resolution: int = 48, tolerance: float | None = None) -> list[trimesh.Trimesh]:
     """Approximate convex decomposition by recursive bisection of the solid's voxels.
 
-    Fast (well under a second) and deterministic. Solid voxel centres near the
-    surface are projected onto it (p - sdf * grad), so hulls hug the real surface.
-    A part is split, worst first, along the axis-aligned plane (3 axes x 3
-    quantiles) that minimises its children's excess hull volume, while its hull
-    exceeds its solid volume by more than ``concavity`` and fewer than
-    ``max_parts`` parts exist. Disconnected pieces start as separate parts.
+    Fast and deterministic. Solid voxel centres near the surface are projected onto it
+    (p - sdf * grad), so hulls hug the real surface. Disconnected pieces start as separate
+    parts. While fewer than ``max_parts`` parts exist, the worst part is split along one of
+    9 axis-aligned planes (3 axes x 3 quantiles):
+
+    - ``tolerance`` None: while its hull exceeds its solid volume by more than ``concavity``,
+      along the plane that minimises the children's excess hull volume;
+    - ``tolerance`` (m): while its hull reaches more than ``tolerance`` outside the solid
+      (:func:`hull_bulge_on_grid`; a slab through a thin wall bridges the hollow behind it),
+      each child's disconnected pieces (a one-voxel gap joins) becoming parts of their own
+      (pieces under 4 voxels are dropped), along the plane that leaves the smallest largest
+      bulge, then the smallest excess volume. The last split may pass ``max_parts``.
     """
     from scipy import ndimage
 
@@ -237,7 +259,7 @@ def voxel_decomposition(mesh: trimesh.Trimesh, sdf=None, max_parts: int = 32, co
             return 0.0, None
         try:
             hh = ConvexHull(pos[idx])
-            return float(hh.volume), idx[hh.vertices]
+            return float(hh.volume), hh
         except (QhullError, ValueError):
             return 0.0, None
 
@@ -245,17 +267,37 @@ def voxel_decomposition(mesh: trimesh.Trimesh, sdf=None, max_parts: int = 32, co
         hv, hh = hull_vol(idx)
         return max(hv - len(idx) * cell_vol, 0.0), hv, hh
 
+    def connected(idx):
+        """The voxel sets of ``idx``'s connected pieces (26-neighbours: a wall one voxel thick stays one)."""
+        sub = ijk[idx]
+        lo = sub.min(0) - 1
+        mask = np.zeros(tuple(sub.max(0) - lo + 2), bool)
+        at = tuple((sub - lo).T)
+        mask[at] = True
+        mask = ndimage.binary_dilation(mask, structure=np.ones((3, 3, 3), bool))  # a gap of one voxel does not part them
+        lab_sub, k = ndimage.label(mask, structure=np.ones((3, 3, 3), bool))
+        if k == 1:
+            return [idx]
+        which = lab_sub[at]
+        return [idx[which == j] for j in range(1, k + 1)]
+
+    def score(part) -> float:
+        idx, ex, _, hh = part
+        if tolerance is not None:
+            return 0.0 if hh is None else hull_bulge_on_grid(hh.points[hh.simplices], sdf) / tolerance
+        return ex / max(len(idx) * cell_vol, 1e-18) if len(idx) * cell_vol > 1e-3 * total else 0.0
+
     parts = []
     for k in range(1, n + 1):
         idx = np.flatnonzero(lab == k)
         if len(idx) >= 4:
             parts.append([idx, *excess(idx)])
     total = sum(len(p[0]) for p in parts) * cell_vol
+    limit = 1.0 if tolerance is not None else concavity
+    scores = [score(p) for p in parts]
     while len(parts) < max_parts:
-        # worst part relative to its solid volume, ignoring specks
-        scores = [p[1] / max(len(p[0]) * cell_vol, 1e-18) if len(p[0]) * cell_vol > 1e-3 * total else 0.0 for p in parts]
         w = int(np.argmax(scores))
-        if scores[w] <= concavity:
+        if scores[w] <= limit:
             break
         idx = parts[w][0]
         best = None
@@ -266,18 +308,44 @@ def voxel_decomposition(mesh: trimesh.Trimesh, sdf=None, max_parts: int = 32, co
                 a, b = idx[c <= cut], idx[c > cut]
                 if len(a) < 4 or len(b) < 4:
                     continue
-                ea, eb = excess(a), excess(b)
-                score = ea[0] + eb[0]
-                if best is None or score < best[0] - 1e-15:
-                    best = (score, [a, *ea], [b, *eb])
+                if tolerance is None:
+                    children = [[a, *excess(a)], [b, *excess(b)]]
+                    s = (0.0, children[0][1] + children[1][1])
+                else:  # each child's connected pieces apart; the cut that leaves the smaller bulge, then excess volume
+                    children = [[k, *excess(k)] for k in connected(a) + connected(b) if len(k) >= 4]
+                    if not children:
+                        continue
+                    s = (max(score(k) for k in children), sum(k[1] for k in children))
+                if best is None or s[0] < best[0][0] or (s[0] == best[0][0] and s[1] < best[0][1] - 1e-15):
+                    best = (s, children)
         if best is None:
-            parts[w][1] = 0.0
+            scores[w] = 0.0
             continue
-        parts[w:w + 1] = [best[1], best[2]]
-    meshes = [_hull(pos[p[3]]) for p in parts if p[3] is not None and p[2] > 0]
+        parts[w:w + 1] = best[1]
+        scores[w:w + 1] = [score(k) for k in best[1]]
+    meshes = [_hull(pos[p[0][p[3].vertices]]) for p in parts if p[3] is not None and p[2] > 0]
+    if tolerance is not None:  # small pieces of a thin wall can be flat (their hulls no solids)
+        meshes = [m for m in meshes if len(m.vertices) >= 4 and m.volume > 0]
     if not meshes:
         raise RuntimeError("no solid voxels")
     return meshes
+
+
+# barycentric weights of the points a hull face is checked at: its centre and three points between
+# the centre and each corner (the corners are solid voxel points, on or inside the surface)
+_FACE_SAMPLES = np.array([[1 / 3, 1 / 3, 1 / 3], [2 / 3, 1 / 6, 1 / 6], [1 / 6, 2 / 3, 1 / 6], [1 / 6, 1 / 6, 2 / 3]])
+
+
+def hull_bulge_on_grid(triangles: np.ndarray, sdf) -> float:
+    """How far (m) hull faces ``triangles`` (F, 3, 3) reach outside the solid of SDF grid ``sdf``
+    (an :class:`~cedex.objects.sdf.SDFArrays`): the largest trilinearly interpolated SDF at four
+    points per face, 0 when every one is inside."""
+    from scipy import ndimage
+
+    x = np.einsum("sk,fkd->fsd", _FACE_SAMPLES, triangles).reshape(-1, 3)
+    u = ((x - sdf.origin) / sdf.spacing).T
+    d = ndimage.map_coordinates(np.asarray(sdf.values, np.float64), u, order=1, mode="nearest")
+    return max(float(d.max(initial=0.0)), 0.0)
 
 
 def load_into_pybullet(
