@@ -32,6 +32,7 @@ import argparse
 import json
 import math
 from collections import defaultdict
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -60,8 +61,8 @@ def _pooled(key: np.ndarray, passing: np.ndarray, maps: np.ndarray, top_k: int) 
     return kept
 
 
-def evaluate_file(path: Path, top_k: int, friction: float | None = None, steps: list[float] = (),
-                  max_penetrations: list[float] = ()) -> dict:
+def evaluate_file(path: Path, top_k: int, friction: float | None = None, steps: Sequence[float] = (),
+                  max_penetrations: Sequence[float] = ()) -> dict:
     """One file's candidates: rule pass/fail, success, no_contact, and each rule's kept set."""
     ff = read_filtered(path)
     g = ff.grasps
@@ -90,9 +91,9 @@ def evaluate_file(path: Path, top_k: int, friction: float | None = None, steps: 
     pooled = _pooled(keys["quality_without_rule"], passes_selection(without, cfg["selection_max_penetration"]).numpy(),
                      g.contact_index, top_k)
     variants = {}
-    for st in steps or [cfg["selection_penetration_step"]]:
-        for mp in max_penetrations or [cfg["selection_max_penetration"]]:
-            if steps or max_penetrations:
+    if steps or max_penetrations:  # the pooled rule at other depths (the file's own where one list is empty)
+        for st in steps or [cfg["selection_penetration_step"]]:
+            for mp in max_penetrations or [cfg["selection_max_penetration"]]:
                 key = selection_key(energy, without, mp, st).numpy()
                 variants[f"pooled_step{st:g}_max{mp:g}"] = _pooled(key, passes_selection(without, mp).numpy(), g.contact_index, top_k)
     reason = np.array(ff.failure_reason)

@@ -54,7 +54,7 @@ def test_voxel_fit_parts_stay_within_their_tolerance_of_a_thin_walled_object():
     from cedex.objects.sdf import compute_sdf
 
     box = _hollow_box()
-    sdf = compute_sdf(box, 64)  # spacing 1.6 mm: the wall is two voxels thick
+    sdf = compute_sdf(box, 64)  # the ingest's grid (1.6 mm: the wall two voxels thick); voxel_fit makes its own
     fit = convex_decomposition(box, CollisionSettings(method="voxel_fit"), sdf=sdf, thin=True)
     old = convex_decomposition(box, CollisionSettings(method="voxel"), sdf=sdf, thin=True)
     assert fit.method == "voxel_fit" and old.method == "voxel"
