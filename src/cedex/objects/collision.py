@@ -310,19 +310,20 @@ def voxel_decomposition(mesh: trimesh.Trimesh, sdf=None, max_parts: int = 32, co
                     continue
                 if tolerance is None:
                     children = [[a, *excess(a)], [b, *excess(b)]]
-                    s = (0.0, children[0][1] + children[1][1])
+                    s, child_scores = (0.0, children[0][1] + children[1][1]), None
                 else:  # each child's connected pieces apart; the cut that leaves the smaller bulge, then excess volume
                     children = [[k, *excess(k)] for k in connected(a) + connected(b) if len(k) >= 4]
                     if not children:
                         continue
-                    s = (max(score(k) for k in children), sum(k[1] for k in children))
+                    child_scores = [score(k) for k in children]
+                    s = (max(child_scores), sum(k[1] for k in children))
                 if best is None or s[0] < best[0][0] or (s[0] == best[0][0] and s[1] < best[0][1] - 1e-15):
-                    best = (s, children)
+                    best = (s, children, child_scores)
         if best is None:
             scores[w] = 0.0
             continue
         parts[w:w + 1] = best[1]
-        scores[w:w + 1] = [score(k) for k in best[1]]
+        scores[w:w + 1] = best[2] if best[2] is not None else [score(k) for k in best[1]]
     meshes = [_hull(pos[p[0][p[3].vertices]]) for p in parts if p[3] is not None and p[2] > 0]
     if tolerance is not None:  # small pieces of a thin wall can be flat (their hulls no solids)
         meshes = [m for m in meshes if len(m.vertices) >= 4 and m.volume > 0]
