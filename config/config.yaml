@@ -35,7 +35,10 @@ optimize:
   contact_points: 512   # the contact loss's pairs on 512 farthest-point sites of the 2048 points (null: all;
                         # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations
                         # and fewer job-seconds: README, "The workflow")
-  penetration_iterations: 30
+  penetration_iterations: 120   # the penetration phase (30 before, OptimizeConfig's default), each grasp stopping at the
+  penetration_freeze: true      # first step it has no penetration left: on the 21 train objects 89.1 -> 91.5 % held
+                                # (Allegro 85.7 -> 91.7, Shadow 91.1 -> 94.6; 120 steps unfrozen 89.7 %, Robotiq-3F
+                                # 86.9 -> 79.2 %): README, "The workflow"
 sim:                    # the physics test: the reference protocol (src/cedex/sim/protocol.py), in pybullet
                         # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default); pybullet's six-direction test
                         # alone took 886 instead of 1328 filter job-s and 19.0 instead of 22.1 min in the default run;

@@ -235,6 +235,11 @@ properties:
           batch) of all objects of a shard share batches up to this size
       iterations: {$ref: "#/$defs/nonnegint"}
       penetration_iterations: {$ref: "#/$defs/nonnegint"}
+      penetration_freeze:
+        type: boolean
+        description: >-
+          a grasp stops moving in the penetration phase once it has no penetration left (its
+          penetration energy is 0); the phase ends when every grasp of the batch has stopped
       penetration_probe_points: {$ref: "#/$defs/posint"}
       penetration_probe_candidates:
         $ref: "#/$defs/posint"

@@ -35,7 +35,8 @@ class OptimizeConfig:
     ``n_init`` initial wrist poses per contact map (spread on a sphere around the
     object), ``iterations`` Adam steps on the full energy, then
     ``penetration_iterations`` steps that only remove penetration, with the terms of the
-    ``physics_losses`` named (none: no such steps); the ``top_k``
+    ``physics_losses`` named (none: no such steps; ``penetration_freeze``: each grasp only until it
+    has none left); the ``top_k``
     lowest-energy grasps of each contact map are kept. ``batch_poses``: the most grasps
     optimised together; the contact maps of several objects share a batch (whole maps, at
     least one per batch), so a shard's objects take one descent instead of one each. 64: on
@@ -47,6 +48,9 @@ class OptimizeConfig:
     batch_poses: int = 64
     iterations: int = 200
     penetration_iterations: int = 30
+    # a grasp stops moving once its penetration energy is 0: Adam's steps do not scale with the
+    # depth, so a grasp already free of penetration would keep stepping away from the object
+    penetration_freeze: bool = False
     penetration_probe_points: int = 512
     penetration_probe_candidates: int = 96  # probe points per grasp tested against the hand (broad phase)
     penetration_lr_scale: float | None = None  # the penetration phase's learning rates / the main ones (None: lr_final_fraction)

@@ -219,7 +219,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     subset = energy.points.index
     scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
     opt = _adam(params, cfg, scale=scale)
-    for _ in range(pen_iterations):
+    for it in range(pen_iterations):
         pose = model.forward(pos, rot6d_to_matrix(rot6), q)
         d = object_sdf_at(energy.sdf, model.surface_positions(pose))  # every hand point, not the subset
         e_pen, s = penetration_energy(model, pose, d, probe, cfg)
@@ -228,8 +228,22 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         with torch.no_grad():
             d_sub = d if subset is None else d[:, subset]
             record(energy.total(energy.terms_at(pose, d_sub, q, srf_value=s)))
+        if not cfg.penetration_freeze:
+            opt.step()
+            project()
+            continue
+        moving = e_pen.detach() > 0  # (B,) a grasp free of penetration keeps its parameters
+        before = [p.detach().clone() for p in params]
         opt.step()
         project()
+        with torch.no_grad():
+            for p, b in zip(params, before):
+                p.copy_(torch.where(moving[:, None], p, b))
+        if (it + 1) % FREEZE_CHECK == 0 and it + 1 < pen_iterations and not bool(moving.any()):
+            # every grasp has stopped: the remaining steps would record this same energy
+            for _ in range(pen_iterations - it - 1):
+                record(energy.total(energy.terms_at(pose, d_sub, q, srf_value=s)))
+            break
     if bar is not None:
         bar.close()
 
@@ -252,6 +266,7 @@ def _object_probe(model: HandModel, object_points: torch.Tensor, n: int) -> torc
     return model.tensor_args.tensor(pts[idx])
 
 
+FREEZE_CHECK = 10  # penetration_freeze: every this many steps one host sync asks whether any grasp still moves
 FAR = 100.0  # m: where padded probe points lie, outside every hand (their penetration is 0)
 
 
