@@ -227,7 +227,8 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         e_pen.sum().backward()
         with torch.no_grad():
             d_sub = d if subset is None else d[:, subset]
-            record(energy.total(energy.terms_at(pose, d_sub, q, srf_value=s)))
+            e_rec = energy.total(energy.terms_at(pose, d_sub, q, srf_value=s))
+        record(e_rec)
         if not cfg.penetration_freeze:
             opt.step()
             project()
@@ -242,7 +243,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         if (it + 1) % FREEZE_CHECK == 0 and it + 1 < pen_iterations and not bool(moving.any()):
             # every grasp has stopped: the remaining steps would record this same energy
             for _ in range(pen_iterations - it - 1):
-                record(energy.total(energy.terms_at(pose, d_sub, q, srf_value=s)))
+                record(e_rec)
             break
     if bar is not None:
         bar.close()
