@@ -222,3 +222,68 @@ def test_shard_files_same_bytes_and_match_single_runs(tmp_path):
             np.testing.assert_allclose(getattr(shard, k), getattr(one, k), rtol=1e-4, atol=2e-5)
     with pytest.raises(SystemExit):
         cedex([*common, "--object", *objs, "--contacts", contacts[0], "--out", str(tmp_path / "x.h5")])
+
+
+def _batch_energy(model: HandModel, tasks: list[ObjectTask], cfg: OptimizeConfig, agnostic: bool = False):
+    """The energy of one batch over all maps of ``tasks`` and its size B (maps x n_init grasps)."""
+    from cedex.objects.sdf_stack import pose_sdf
+    from cedex.optimize.agnostic import build_agnostic_targets, sdf_normals
+    from cedex.optimize.optimizer import ContactEnergy, _aligned_targets, _Unit
+
+    units = [_Unit(i, m) for i, t in enumerate(tasks) for m in range(len(t.maps))]
+    object_of = torch.tensor([u.task for u in units]).repeat_interleave(cfg.n_init)
+    if agnostic:
+        objects = [(t.points, sdf_normals(t.sdf, F32.tensor(t.points))) for t in tasks]
+        targets = build_agnostic_targets(F32, objects, [tasks[u.task].maps[u.map].contact for u in units],
+                                         [u.task for u in units], cfg.n_init)
+    else:
+        targets = _aligned_targets(model, tasks, units, list(range(len(tasks))), cfg)
+    return ContactEnergy(model, pose_sdf([t.sdf for t in tasks], object_of), targets, cfg), len(object_of)
+
+
+@pytest.mark.parametrize("agnostic", [False, True])
+def test_an_energys_rows_are_those_rows_of_the_batch(agnostic):
+    """``ContactEnergy.rows`` (the frozen penetration phase's shrinking batch): the energy of a
+    subset of the batch's grasps, evaluated alone, equals those rows of the whole batch's, on
+    three objects (the stacked SDF and each map's targets follow their rows)."""
+    from cedex.rotations import matrix_to_rot6d
+
+    model = HandModel.load(HAND, F32)
+    tasks = _tasks(model)
+    energy, B = _batch_energy(model, tasks, CFG, agnostic)
+    g = torch.Generator().manual_seed(3)
+    pos = (torch.rand(B, 3, generator=g) * 2 - 1) * 0.05
+    rot6 = matrix_to_rot6d(torch.linalg.qr(torch.randn(B, 3, 3, generator=g))[0]).float()
+    q = model.lower + torch.rand(B, model.dof, generator=g) * (model.upper - model.lower)
+    full, d_full = energy.terms(pos.float(), rot6, q.float())
+    idx = torch.tensor([1, 5, 6, 13, B - 1])  # rows of every object, some maps whole, some not
+    sub, d_sub = energy.rows(idx, B).terms(pos.float()[idx], rot6[idx], q.float()[idx])
+    torch.testing.assert_close(d_sub, d_full[idx], rtol=0, atol=1e-7)
+    for k in full:
+        torch.testing.assert_close(sub[k], full[k][idx], rtol=1e-6, atol=1e-8)
+    assert float(full["contact"].std()) > 1e-4  # rows that differ: a wrong routing would show
+    wrong, _ = energy.rows(idx.flip(0).sort().values.roll(1), B).terms(pos.float()[idx], rot6[idx], q.float()[idx])
+    assert not torch.allclose(wrong["contact"], full["contact"][idx], rtol=1e-3)
+
+
+def test_the_frozen_phases_shrinking_batch_changes_no_result(monkeypatch):
+    """With ``penetration_freeze`` the grasps that have stopped leave the batch every
+    FREEZE_CHECK steps; the three objects' grasps, energies and curves are what the full batch
+    (never shrunk, each stopped grasp held by a mask) gives, within float rounding."""
+    import cedex.optimize.optimizer as optimizer
+    from cedex.optimize.optimizer import ContactEnergy
+
+    model = HandModel.load(HAND, F32)
+    tasks = _tasks(model)
+    cfg = CFG.with_(iterations=20, penetration_iterations=35, penetration_freeze=True, penetration_lr_scale=1.0)
+    sizes = []
+    inner = ContactEnergy.rows
+    monkeypatch.setattr(ContactEnergy, "rows", lambda self, idx, b: sizes.append(idx.numel()) or inner(self, idx, b))
+    shrunk = optimize_objects(model, tasks, cfg)
+    assert sizes and min(sizes) < 24, sizes  # the batch (6 maps x 4 grasps) did shrink
+    ran = list(sizes)
+    monkeypatch.setattr(optimizer, "FREEZE_CHECK", 10 ** 9)  # never asks: the whole batch every step
+    whole = optimize_objects(model, tasks, cfg)
+    assert len(sizes) == len(ran)
+    for t, a, b in zip(tasks, shrunk, whole):
+        _close(a, b, t.seed_keys[1])

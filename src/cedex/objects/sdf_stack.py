@@ -43,6 +43,15 @@ class SDFStack:
     def batch(self) -> int:
         return int(self.object_of_pose.shape[0])
 
+    def rows(self, idx: torch.Tensor) -> "SDFStack":
+        """The stack for poses ``idx`` (B',) of this batch, in that order (the grids are shared)."""
+        sub = object.__new__(SDFStack)
+        sub.__dict__.update(self.__dict__)
+        idx = idx.to(self.object_of_pose.device)
+        for name in ("object_of_pose", "origin", "_upper", "spacing", "_base"):
+            setattr(sub, name, getattr(self, name).index_select(0, idx))
+        return sub
+
     def query(self, points: torch.Tensor) -> torch.Tensor:
         """Signed distance (metres) at points (..., B, 3) -> (...,  B), differentiable in the points."""
         self._check(points)

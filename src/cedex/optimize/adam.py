@@ -24,6 +24,16 @@ class Adam:
         self.exp_avg_sq = [torch.zeros_like(p, memory_format=torch.preserve_format) for p in self.params]
         self.steps = 0
 
+    def rows(self, idx: torch.Tensor, params: list[torch.Tensor]) -> "Adam":
+        """This optimiser's state at rows ``idx`` of every tensor, stepping ``params`` (those rows
+        of the current parameters, as new tensors): the rows' next steps are the ones they would take here."""
+        sub = Adam(params, self.base, (self.beta1, self.beta2), self.eps)
+        sub.lrs = list(self.lrs)
+        sub.exp_avg = [m.index_select(0, idx) for m in self.exp_avg]
+        sub.exp_avg_sq = [v.index_select(0, idx) for v in self.exp_avg_sq]
+        sub.steps = self.steps
+        return sub
+
     def set_factor(self, factor: float) -> None:
         self.lrs = [b * factor for b in self.base]
 

@@ -53,6 +53,11 @@ class AgnosticTargets:
         """(B,) the L1 contact loss at hand surface points ``hand`` (B, P, 3)."""
         return agnostic_contact_loss(hand, self)
 
+    def rows(self, idx: torch.Tensor, batch: int) -> "AgnosticTargets":
+        """The targets of rows ``idx`` (B',) of the batch (``batch`` grasps), in that order."""
+        return AgnosticTargets(*(t.index_select(0, idx) for t in (self.points, self.normals, self.target, self.weight,
+                                                                    self.rows_r, self.rows_s)))
+
 
 def build_agnostic_targets(ta, objects: list[tuple[torch.Tensor, torch.Tensor]], targets: list[torch.Tensor],
                            object_of_map: list[int], per_map: int) -> AgnosticTargets:

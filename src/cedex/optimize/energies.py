@@ -39,6 +39,20 @@ class ContactTargets:
         """(B,) the aligned contact loss L_c (``hand`` unused)."""
         return contact_loss(model, pose, self)
 
+    def rows(self, idx: torch.Tensor, batch: int) -> "ContactTargets":
+        """The targets of rows ``idx`` (B',) (ascending) of a batch of ``batch`` grasps, renumbered
+        0..B'-1: each kept grasp keeps its map's pairs in their order, so its loss is the same."""
+        new = torch.full((batch,), -1, dtype=torch.long, device=idx.device)
+        new[idx] = torch.arange(idx.numel(), device=idx.device)
+        groups = []
+        for g, pts, part, w in self.groups:
+            at = new[g]
+            keep = at >= 0
+            if bool(keep.any()):
+                groups.append((at[keep], pts, part, w[keep]))
+        return ContactTargets(points=self.points, part=self.part, point_index=self.point_index,
+                              weights=None if self.weights is None else self.weights[idx], groups=groups)
+
 
 @dataclass(frozen=True)
 class ContactCells:

@@ -105,6 +105,18 @@ class ContactEnergy:
             "joint_limit": joint_limit(m, q),
         }
 
+    def rows(self, idx: torch.Tensor, batch: int) -> "ContactEnergy":
+        """The energy of rows ``idx`` (B',) (ascending) of its batch of ``batch`` grasps: their SDFs
+        and contact targets."""
+        from ..objects.sdf_stack import SDFStack
+
+        sub = object.__new__(ContactEnergy)
+        sub.__dict__.update(self.__dict__)
+        if isinstance(self.sdf, SDFStack):
+            sub.sdf = self.sdf.rows(idx)
+        sub.targets = self.targets.rows(idx, batch)
+        return sub
+
     def total(self, t: dict[str, torch.Tensor]) -> torch.Tensor:
         w = self.cfg.weights
         e = w.contact * t["contact"] + w.joint_limit * t["joint_limit"]
@@ -216,35 +228,16 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     probe = None
     if pen_iterations and "erf" in cfg.active_physics:
         probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
-    subset = energy.points.index
     scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
     opt = _adam(params, cfg, scale=scale)
-    for it in range(pen_iterations):
-        pose = model.forward(pos, rot6d_to_matrix(rot6), q)
-        d = object_sdf_at(energy.sdf, model.surface_positions(pose))  # every hand point, not the subset
-        e_pen, s = penetration_energy(model, pose, d, probe, cfg)
+    if cfg.penetration_freeze and pen_iterations:
+        _frozen_penetration_phase(model, energy, params, opt, probe, cfg, pen_iterations, record)
+    for _ in range(0 if cfg.penetration_freeze else pen_iterations):
         opt.zero_grad()
-        e_pen.sum().backward()
-        with torch.no_grad():
-            d_sub = d if subset is None else d[:, subset]
-            e_rec = energy.total(energy.terms_at(pose, d_sub, q, srf_value=s))
+        _, e_rec = _penetration_step(model, energy, params, probe, cfg)
         record(e_rec)
-        if not cfg.penetration_freeze:
-            opt.step()
-            project()
-            continue
-        moving = e_pen.detach() > 0  # (B,) a grasp free of penetration keeps its parameters
-        before = [p.detach().clone() for p in params]
         opt.step()
         project()
-        with torch.no_grad():
-            for p, b in zip(params, before):
-                p.copy_(torch.where(moving[:, None], p, b))
-        if (it + 1) % FREEZE_CHECK == 0 and it + 1 < pen_iterations and not bool(moving.any()):
-            # every grasp has stopped: the remaining steps would record this same energy
-            for _ in range(pen_iterations - it - 1):
-                record(e_rec)
-            break
     if bar is not None:
         bar.close()
 
@@ -256,6 +249,76 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         pos.detach(), rot6d_to_matrix(rot6.detach()), q.detach(), {k: v.detach() for k, v in t.items()}, e.detach(),
         torch.stack(history) if history else empty, torch.stack(history_min) if history_min else empty,
     )
+
+
+def _penetration_step(model: HandModel, energy, params, probe: torch.Tensor | None, cfg: OptimizeConfig
+                      ) -> tuple[torch.Tensor, torch.Tensor]:
+    """One penetration-phase evaluation of grasps ``params`` (pos, rot6, q): the gradient of
+    their penetration energy in the parameters' ``grad``; returns that energy (B,) and the full
+    energy (B,) of the same pose, which the energy curves record."""
+    pos, rot6, q = params
+    pose = model.forward(pos, rot6d_to_matrix(rot6), q)
+    d = object_sdf_at(energy.sdf, model.surface_positions(pose))  # every hand point, not the subset
+    e_pen, s = penetration_energy(model, pose, d, probe, cfg)
+    e_pen.sum().backward()
+    with torch.no_grad():
+        subset = energy.points.index
+        d_sub = d if subset is None else d[:, subset]
+        e_rec = energy.total(energy.terms_at(pose, d_sub, q, srf_value=s))
+    return e_pen.detach(), e_rec
+
+
+def _frozen_penetration_phase(model: HandModel, energy, params, opt: Adam, probe: torch.Tensor | None,
+                              cfg: OptimizeConfig, iterations: int, record) -> None:
+    """``penetration_freeze``: each grasp steps until its penetration energy is 0, then keeps its
+    parameters (it has stopped for good: its energy depends on its own parameters only).
+
+    Every FREEZE_CHECK steps (one host sync) the grasps that have stopped leave the batch: the
+    rest go on as a smaller batch, with their rows of the energy (``energy.rows``) and of Adam's
+    state, so a step costs what its moving grasps cost. Once none moves, the phase ends and the
+    energy curves repeat the last recorded energies. ``params`` (pos, rot6, q) (B, .) are updated
+    in place."""
+    full = params
+    rows = torch.arange(full[0].shape[0], device=full[0].device)  # (B',) the batch's grasps still moving
+    sub, sub_energy, sub_probe = full, energy, probe
+    recorded = None  # (B,) every grasp's energy at its current parameters
+    for it in range(iterations):
+        opt.zero_grad()
+        e_pen, e_rec = _penetration_step(model, sub_energy, sub, sub_probe, cfg)
+        recorded = e_rec.clone() if recorded is None else recorded.index_copy(0, rows, e_rec)
+        record(recorded)
+        moving = e_pen > 0  # (B',) a grasp free of penetration keeps its parameters
+        before = [p.detach().clone() for p in sub]
+        opt.step()
+        with torch.no_grad():
+            sub[2].copy_(model.clamp(sub[2]))
+            for p, b in zip(sub, before):
+                p.copy_(torch.where(moving[:, None], p, b))
+        if (it + 1) % FREEZE_CHECK or it + 1 == iterations:
+            continue
+        keep = torch.nonzero(moving).squeeze(1)  # one host sync
+        if keep.numel() == 0:  # every grasp has stopped: the remaining steps would record these energies
+            for _ in range(iterations - it - 1):
+                record(recorded)
+            break
+        if keep.numel() == rows.numel() or not hasattr(energy, "rows"):
+            continue
+        _write_rows(full, sub, rows)
+        rows = rows.index_select(0, keep)
+        sub = tuple(p.detach().index_select(0, rows).requires_grad_(True) for p in full)
+        opt = opt.rows(keep, list(sub))
+        sub_energy = energy.rows(rows, full[0].shape[0])
+        sub_probe = probe if probe is None or probe.dim() == 2 else probe.index_select(0, rows)
+    _write_rows(full, sub, rows)
+
+
+def _write_rows(full, sub, rows: torch.Tensor) -> None:
+    """Copy the batch's rows ``rows`` of parameters ``sub`` into ``full`` (no copy when they are the same tensors)."""
+    if sub is full:
+        return
+    with torch.no_grad():
+        for f, p in zip(full, sub):
+            f.index_copy_(0, rows, p.detach())
 
 
 def _object_probe(model: HandModel, object_points: torch.Tensor, n: int) -> torch.Tensor:
