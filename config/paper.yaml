@@ -13,8 +13,8 @@ optimize:                       # every setting's base (paper.overrides change i
   contact_points: null          # every object point, as the paper (and docs/paper_results.md's runs)
   selection_friction: 1.0       # the force-closure test of docs/paper_results.md's runs (the default run's is 0.3)
   selection_pool: map           # each map its own top_k, as in docs/paper_results.md's runs (the default run's: object)
-  penetration_iterations: 30    # the penetration phase of docs/paper_results.md's runs (the default run's: 120,
-  penetration_freeze: false     # each grasp frozen once free of penetration)
+  penetration_iterations: 120   # the default run's penetration phase (chosen on its train objects: README, "The
+  penetration_freeze: true      # workflow"); docs/paper_results.md's runs before 2026-12-25 had 30 steps, unfrozen
 paper:
   split: test                   # the tables' objects: the 7 test objects of config/objects.tsv
   # objects: [cube_s, pb_mug]   # or ids instead of the split
