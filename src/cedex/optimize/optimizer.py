@@ -190,7 +190,6 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     rot6 = ta.tensor(matrix_to_rot6d(ta.tensor(rot0))).clone().requires_grad_(True)
     q = ta.tensor(q0).clone().requires_grad_(True)
     params = (pos, rot6, q)
-    lo, hi = model.lower, model.upper
     history, history_min = [], []
     pen_iterations = cfg.penetration_iterations if cfg.active_physics else 0
     bar = None
@@ -208,7 +207,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
 
     def project():
         with torch.no_grad():
-            q.copy_(torch.maximum(torch.minimum(q, hi), lo))
+            q.copy_(model.clamp(q))
 
     # main phase: the full energy, cosine-decayed learning rates
     opt = _adam(params, cfg)
@@ -230,14 +229,15 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
     scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
     opt = _adam(params, cfg, scale=scale)
-    if cfg.penetration_freeze and pen_iterations:
+    if cfg.penetration_freeze:
         _frozen_penetration_phase(model, energy, params, opt, probe, cfg, pen_iterations, record)
-    for _ in range(0 if cfg.penetration_freeze else pen_iterations):
-        opt.zero_grad()
-        _, e_rec = _penetration_step(model, energy, params, probe, cfg)
-        record(e_rec)
-        opt.step()
-        project()
+    else:
+        for _ in range(pen_iterations):
+            opt.zero_grad()
+            _, e_rec = _penetration_step(model, energy, params, probe, cfg)
+            record(e_rec)
+            opt.step()
+            project()
     if bar is not None:
         bar.close()
 
