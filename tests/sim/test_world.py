@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import torch
 
+from cedex.errors import InputError
 from cedex.hands.model import HandModel
 from cedex.hands.registry import builtin_names
 from cedex.rotations import matrix_to_quat_wxyz_np, random_rotations, wxyz_to_xyzw
@@ -246,6 +247,33 @@ def test_settling_needs_the_whole_window_still():
     assert [s.settled(w) for _ in range(5)] == [False] * 3 + [True, False]
     w, s = _Still(still), Settling(0, 1e-5)
     assert not any(s.settled(w) for _ in range(6))  # 0: never at rest
+
+
+def test_settling_has_its_own_angle_and_joint_tolerances():
+    """The joints' and the orientation's tolerances are their own (None: the position's): a finger still
+    creeping 2e-5 rad a window is at rest under a 1e-4 rad joint tolerance, and the object moving 2e-5 m is not."""
+    from cedex.sim.six_direction import Settling
+
+    rest = np.array([0.01, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.3, 0.4])
+    creeping = [rest + np.r_[np.zeros(7), 2e-5 / 3 * k, 0.0] for k in range(6)]  # 2e-5 rad over 3 steps
+    assert not any(Settling(3, 1e-5).settled(w) for w in [_Still(creeping)] for _ in range(6))
+    w, s = _Still(creeping), Settling(3, 1e-5, joint_tolerance=1e-4)
+    assert [s.settled(w) for _ in range(6)] == [False] * 3 + [True] * 3
+    sliding = [rest + np.r_[2e-5 / 3 * k, np.zeros(8)] for k in range(6)]
+    w, s = _Still(sliding), Settling(3, 1e-5, angle_tolerance=1.0, joint_tolerance=1.0)
+    assert not any(s.settled(w) for _ in range(6))  # the position's tolerance still holds
+    c, sn = np.cos(1e-5), np.sin(1e-5)
+    turning = [rest.copy() for _ in range(5)]
+    turning[-1][3:7] = [c, 0.0, 0.0, sn]  # 2e-5 rad
+    w, s = _Still(turning), Settling(3, 1e-5, angle_tolerance=1e-4)
+    assert [s.settled(w) for _ in range(5)] == [False] * 3 + [True, True]
+
+
+@pytest.mark.parametrize("field,value", [("settle_joint_tolerance", 0.0), ("settle_angle_tolerance", -1e-3),
+                                         ("settle_joint_tolerance", True)])
+def test_bad_settle_settings_name_their_field(field, value):
+    with pytest.raises(InputError, match=f"sim.{field}"):
+        SimConfig.from_dict({field: value})
 
 
 @pytest.mark.skipif("allegro" not in builtin_names(), reason="no built-in allegro hand")

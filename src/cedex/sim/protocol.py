@@ -160,6 +160,8 @@ class SimConfig:
     stop_at_threshold: bool = True
     settle_steps: int = 10
     settle_tolerance: float = 3e-5
+    settle_angle_tolerance: float | None = 1e-2
+    settle_joint_tolerance: float | None = 1e-2
     contact_distance: float = 0.005
     engines: tuple[str, ...] = ("pybullet", "mujoco")
     success_rule: str = "pybullet"
@@ -200,6 +202,10 @@ class SimConfig:
             bad("settle_steps", "an integer >= 0 (0: every phase runs its full duration)", self.settle_steps)
         if not (isinstance(self.settle_tolerance, (int, float)) and self.settle_tolerance > 0):
             bad("settle_tolerance", "a positive distance in m (and angle in rad)", self.settle_tolerance)
+        for name in ("settle_angle_tolerance", "settle_joint_tolerance"):
+            v = getattr(self, name)
+            if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0):
+                bad(name, "a positive angle in rad, or null (settle_tolerance)", v)
         for name in ("force_substeps", "force_solver_iterations"):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):

@@ -95,13 +95,21 @@ class Outcome:
 
 
 class Settling:
-    """Has the grasp come to rest? The object's position (m), its orientation and the joints (rad) have each
-    moved less than ``tolerance`` over the last ``window`` control steps (0: never at rest). Plain floats:
-    it runs every control step."""
+    """Has the grasp come to rest? Over the last ``window`` control steps the object's position moved less
+    than ``tolerance`` (m), its orientation less than ``angle_tolerance`` (rad) and every joint less than
+    ``joint_tolerance`` (rad); 0: never at rest. Plain floats: it runs every control step."""
 
-    def __init__(self, window: int, tolerance: float):
+    def __init__(self, window: int, tolerance: float, angle_tolerance: float | None = None,
+                 joint_tolerance: float | None = None):
         self.window, self.tolerance = window, tolerance
+        self.angle_tolerance = tolerance if angle_tolerance is None else angle_tolerance
+        self.joint_tolerance = tolerance if joint_tolerance is None else joint_tolerance
         self.history: deque[list[float]] = deque()
+
+    @classmethod
+    def of(cls, config: SimConfig) -> "Settling":
+        return cls(config.settle_steps, config.settle_tolerance, config.settle_angle_tolerance,
+                   config.settle_joint_tolerance)
 
     def settled(self, world) -> bool:
         if self.window <= 0:
@@ -112,11 +120,11 @@ class Settling:
         if len(self.history) <= self.window:
             return False
         then = self.history.popleft()
-        tol = self.tolerance
+        tol, jtol = self.tolerance, self.joint_tolerance
         dot = abs(sum(a * b for a, b in zip(state[3:7], then[3:7])))
         angle = 2.0 * math.acos(min(1.0, dot))  # the rotation between the two orientations
-        return (angle < tol and all(abs(a - b) < tol for a, b in zip(state[:3], then[:3]))
-                and all(abs(a - b) < tol for a, b in zip(state[7:], then[7:])))
+        return (angle < self.angle_tolerance and all(abs(a - b) < tol for a, b in zip(state[:3], then[:3]))
+                and all(abs(a - b) < jtol for a, b in zip(state[7:], then[7:])))
 
 
 def _reached(p: np.ndarray, p0: np.ndarray, threshold: float) -> bool:
@@ -189,7 +197,7 @@ def run_six_direction(world: "SimWorld | MujocoWorld", wrist_pos: np.ndarray, wr
     early = cfg.stop_on_failure and cfg.stop_at_threshold
     for k, d in enumerate(cfg.directions):
         force = (magnitude * direction_vector(d)).tolist()
-        rest = Settling(cfg.settle_steps, cfg.settle_tolerance)
+        rest = Settling.of(cfg)
         for n in range(cfg.force_steps):
             steps += world.step(force)
             t += 1
