@@ -14,7 +14,7 @@ string is the default ``sim`` config. ``--cache DIR`` keeps the old results (the
 not timed again then: for sweeps, not for timings).
 
 Usage: python tests/benchmarks/sim_agreement.py --hand allegro --grasps results/grasps/allegro
-       --objects results/objects --old "..." --new "..." [--new "..."] [--out agreement.json]
+       --objects results/objects --old "..." --new "..." [--new "..."] [--engine pybullet|mujoco] [--out agreement.json]
 """
 
 from __future__ import annotations
@@ -39,14 +39,24 @@ def sim_config(overrides: str):
     return SimConfig.from_dict(apply_overrides({}, items, "--old/--new"))
 
 
-def run(model, record, grasps, cfg, urdfs) -> tuple[np.ndarray, np.ndarray, float, int]:
-    """(success (G,), success_strict (G,), CPU s, physics steps) of one setting."""
-    from cedex.sim.run import filter_grasps
+def run(model, record, grasps, cfg, urdfs, engine: str | None = None) -> tuple[np.ndarray, np.ndarray, float, int]:
+    """(success (G,), success_strict (G,), CPU s, physics steps) of one setting: the whole filter computation
+    (``engine`` None: every engine and protocol timed, pybullet's flags compared), or one engine's
+    six-direction test alone (its flags, its time; grasps too deep are simulated too)."""
+    from cedex.sim.run import filter_grasps, unit_quats
 
     c0 = time.process_time()
-    res = filter_grasps(model, record, grasps, cfg, urdfs, workers=1, progress=False)
+    if engine is None:
+        profiles = filter_grasps(model, record, grasps, cfg, urdfs, workers=1, progress=False).profiles
+    else:
+        from cedex.sim.parallel import simulate_grasps
+        from cedex.sim.world import HandAsset
+
+        hand = HandAsset.from_model(model, urdfs, cfg)
+        profiles = simulate_grasps(hand, record, grasps.wrist_pos, unit_quats(grasps), grasps.q, cfg, workers=1,
+                                   progress=False, engine=engine)
     cpu = time.process_time() - c0
-    ref, strict = res.profiles["reference"], res.profiles["strict"]
+    ref, strict = profiles["reference"], profiles["strict"]
     return ref.success, strict.success, cpu, int(ref.steps.sum() + strict.steps.sum())
 
 
@@ -85,6 +95,9 @@ def main(argv=None) -> int:
     ap.add_argument("--jitter", type=float, default=0.0,
                     help="shift the candidates' wrists by this many m (seeded normal per axis): the old setting's "
                          "own sensitivity, the floor of any agreement")
+    ap.add_argument("--engine", choices=["pybullet", "mujoco"], default=None,
+                    help="compare and time this engine's six-direction test alone (default: the whole filter, "
+                         "pybullet's flags)")
     ap.add_argument("--cache", default=None)
     ap.add_argument("--out", default=None)
     a = ap.parse_args(argv)
@@ -111,11 +124,11 @@ def main(argv=None) -> int:
         for f in files:
             record = ObjectRecord.load(Path(a.objects) / f.name)
             grasps = read_grasps(f, GraspKeys.of(model, record.object_id))
-            key = f"{model.name}|{f.resolve()}|{json.dumps(old_cfg.to_dict(), sort_keys=True)}"
-            s0, t0, c0, n0 = cached_old(cache, key, lambda: run(model, record, grasps, old_cfg, urdfs))
+            key = f"{model.name}|{f.resolve()}|{json.dumps(old_cfg.to_dict(), sort_keys=True)}|{a.engine}"
+            s0, t0, c0, n0 = cached_old(cache, key, lambda: run(model, record, grasps, old_cfg, urdfs, a.engine))
             shifted = jittered(grasps, a.jitter, f.stem)
             for name, cfg in zip(a.new, new_cfgs):
-                s1, t1, c1, n1 = run(model, record, shifted, cfg, urdfs)
+                s1, t1, c1, n1 = run(model, record, shifted, cfg, urdfs, a.engine)
                 r = rows[name]
                 r["grasps"] += grasps.count
                 r["cpu_s"] += c1
@@ -133,7 +146,7 @@ def main(argv=None) -> int:
     out = []
     for name, r in rows.items():
         G = r["grasps"]
-        r.update(hand=model.name, old=a.old, new=name, jitter_m=a.jitter,
+        r.update(hand=model.name, old=a.old, new=name, jitter_m=a.jitter, engine=a.engine or "filter (pybullet flags)",
                  ref_agreement=round(1 - len(r["ref_flips"]) / G, 4),
                  strict_agreement=round(1 - len(r["strict_flips"]) / G, 4),
                  grasps_per_s_per_core=round(G / r["cpu_s"], 2),
@@ -141,7 +154,7 @@ def main(argv=None) -> int:
                  speedup_cpu=round(r["old_cpu_s"] / r["timed_cpu_s"], 2) if r["timed_cpu_s"] else None,
                  cpu_s=round(r["cpu_s"], 1), old_cpu_s=round(r["old_cpu_s"], 1))
         out.append(r)
-        print(f"{model.name} [{name}] (wrist jitter {a.jitter:g} m) vs [{a.old}]: {G} grasps; agreement ref {100 * r['ref_agreement']:.1f} % "
+        print(f"{model.name} {a.engine or 'filter'} [{name}] (wrist jitter {a.jitter:g} m) vs [{a.old}]: {G} grasps; agreement ref {100 * r['ref_agreement']:.1f} % "
               f"strict {100 * r['strict_agreement']:.1f} %; success ref {r['old_ref']}->{r['new_ref']} strict "
               f"{r['old_strict']}->{r['new_strict']}; {r['old_grasps_per_s_per_core']} -> {r['grasps_per_s_per_core']} "
               f"grasps/s/core (CPU {r['old_cpu_s']:.1f} -> {r['cpu_s']:.1f} s, x{r['speedup_cpu']} where both timed); physics steps {r['old_steps']} -> {r['steps']}", flush=True)

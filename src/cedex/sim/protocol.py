@@ -124,8 +124,10 @@ class SimConfig:
     ends that phase too at the first control step whose displacement reaches the
     threshold; its ``displacement_m`` is then the displacement at that step.
     ``settle_steps`` > 0 ends a force phase early once the grasp is at rest under its
-    force: the object's position (m), orientation and every joint (rad) moved less than
-    ``settle_tolerance`` over the last ``settle_steps`` control steps; its displacement
+    force: over the last ``settle_steps`` control steps the object's position moved less than
+    ``settle_tolerance`` (m), its orientation less than ``settle_angle_tolerance`` (rad) and
+    every joint less than ``settle_joint_tolerance`` (rad; None: ``settle_tolerance``; a
+    joint creeping that much under its drive has about twice as far left to go); its displacement
     is then the one at that step, and the next phase starts from there (a trajectory
     repeats the resting state over the skipped steps). ``contact_distance`` is the filter stage's
     touch distance for surface coverage. ``engines``: the simulators that run the test
@@ -160,7 +162,7 @@ class SimConfig:
     stop_at_threshold: bool = True
     settle_steps: int = 10
     settle_tolerance: float = 3e-5
-    settle_angle_tolerance: float | None = 1e-2
+    settle_angle_tolerance: float | None = 1e-3
     settle_joint_tolerance: float | None = 1e-2
     contact_distance: float = 0.005
     engines: tuple[str, ...] = ("pybullet", "mujoco")
