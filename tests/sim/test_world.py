@@ -256,8 +256,14 @@ def test_settling_has_its_own_angle_and_joint_tolerances():
 
     rest = np.array([0.01, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.3, 0.4])
     creeping = [rest + np.r_[np.zeros(7), 2e-5 / 3 * k, 0.0] for k in range(6)]  # 2e-5 rad over 3 steps
-    assert not any(Settling(3, 1e-5).settled(w) for w in [_Still(creeping)] for _ in range(6))
+    w, s = _Still(creeping), Settling(3, 1e-5)
+    assert not any(s.settled(w) for _ in range(6))
     w, s = _Still(creeping), Settling(3, 1e-5, joint_tolerance=1e-4)
+    assert [s.settled(w) for _ in range(6)] == [False] * 3 + [True] * 3
+    # a prismatic joint (its position in m) is held to the position's tolerance, a revolute one beside it is not
+    w, s = _Still(creeping), Settling(3, 1e-5, joint_tolerance=1e-4, prismatic=[True, False])
+    assert not any(s.settled(w) for _ in range(6))
+    w, s = _Still(creeping), Settling(3, 1e-5, joint_tolerance=1e-4, prismatic=[False, True])
     assert [s.settled(w) for _ in range(6)] == [False] * 3 + [True] * 3
     sliding = [rest + np.r_[2e-5 / 3 * k, np.zeros(8)] for k in range(6)]
     w, s = _Still(sliding), Settling(3, 1e-5, angle_tolerance=1.0, joint_tolerance=1.0)

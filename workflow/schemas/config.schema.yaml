@@ -330,10 +330,10 @@ properties:
       max_angular_speed: {$ref: "#/$defs/posnum"}
       stop_on_failure: {type: boolean}
       stop_at_threshold: {type: boolean, description: "with stop_on_failure: a failing phase ends at the control step its displacement reaches the threshold"}
-      settle_steps: {$ref: "#/$defs/nonnegint", description: "a force phase ends once the object and joints moved under settle_tolerance over this many control steps (0: off)"}
+      settle_steps: {$ref: "#/$defs/nonnegint", description: "a force phase ends once the object and joints moved under their settle tolerances over this many control steps (0: off)"}
       settle_tolerance: {$ref: "#/$defs/posnum", description: "m: the object's position, see settle_steps"}
       settle_angle_tolerance: {anyOf: [{$ref: "#/$defs/posnum"}, {type: "null"}], description: "rad: the object's orientation (null: settle_tolerance)"}
-      settle_joint_tolerance: {anyOf: [{$ref: "#/$defs/posnum"}, {type: "null"}], description: "rad (m on prismatic joints): every joint (null: settle_tolerance)"}
+      settle_joint_tolerance: {anyOf: [{$ref: "#/$defs/posnum"}, {type: "null"}], description: "rad: every revolute joint (null: settle_tolerance; prismatic joints are held to settle_tolerance, m)"}
       contact_distance: {$ref: "#/$defs/posnum"}
       engines:
         type: array

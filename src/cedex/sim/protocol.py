@@ -126,8 +126,9 @@ class SimConfig:
     ``settle_steps`` > 0 ends a force phase early once the grasp is at rest under its
     force: over the last ``settle_steps`` control steps the object's position moved less than
     ``settle_tolerance`` (m), its orientation less than ``settle_angle_tolerance`` (rad) and
-    every joint less than ``settle_joint_tolerance`` (rad; None: ``settle_tolerance``; a
-    joint creeping that much under its drive has about twice as far left to go); its displacement
+    every revolute joint less than ``settle_joint_tolerance`` (rad; None: ``settle_tolerance``;
+    a joint creeping that much under its drive has about twice as far left to go; prismatic
+    joints, in m, are held to ``settle_tolerance``); its displacement
     is then the one at that step, and the next phase starts from there (a trajectory
     repeats the resting state over the skipped steps). ``contact_distance`` is the filter stage's
     touch distance for surface coverage. ``engines``: the simulators that run the test
@@ -203,11 +204,12 @@ class SimConfig:
         if not (isinstance(self.settle_steps, int) and not isinstance(self.settle_steps, bool) and self.settle_steps >= 0):
             bad("settle_steps", "an integer >= 0 (0: every phase runs its full duration)", self.settle_steps)
         if not (isinstance(self.settle_tolerance, (int, float)) and self.settle_tolerance > 0):
-            bad("settle_tolerance", "a positive distance in m (and angle in rad)", self.settle_tolerance)
-        for name in ("settle_angle_tolerance", "settle_joint_tolerance"):
+            bad("settle_tolerance", "a positive distance in m", self.settle_tolerance)
+        for name, what in (("settle_angle_tolerance", "the object's turn"),
+                           ("settle_joint_tolerance", "a revolute joint's move")):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, (int, float)) and not isinstance(v, bool) and v > 0):
-                bad(name, "a positive angle in rad, or null (settle_tolerance)", v)
+                bad(name, f"a positive angle in rad ({what} over settle_steps), or null (settle_tolerance)", v)
         for name in ("force_substeps", "force_solver_iterations"):
             v = getattr(self, name)
             if v is not None and not (isinstance(v, int) and not isinstance(v, bool) and v >= 1):

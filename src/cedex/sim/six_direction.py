@@ -96,20 +96,25 @@ class Outcome:
 
 class Settling:
     """Has the grasp come to rest? Over the last ``window`` control steps the object's position moved less
-    than ``tolerance`` (m), its orientation less than ``angle_tolerance`` (rad) and every joint less than
-    ``joint_tolerance`` (rad); 0: never at rest. Plain floats: it runs every control step."""
+    than ``tolerance`` (m), its orientation less than ``angle_tolerance`` (rad) and every revolute joint less
+    than ``joint_tolerance`` (rad; None: ``tolerance``); the joints marked in ``prismatic`` (D,), whose
+    positions are in m, are held to ``tolerance``. Window 0: never at rest. Plain floats: it runs every
+    control step."""
 
     def __init__(self, window: int, tolerance: float, angle_tolerance: float | None = None,
-                 joint_tolerance: float | None = None):
+                 joint_tolerance: float | None = None, prismatic=None):
         self.window, self.tolerance = window, tolerance
         self.angle_tolerance = tolerance if angle_tolerance is None else angle_tolerance
         self.joint_tolerance = tolerance if joint_tolerance is None else joint_tolerance
+        self.prismatic = None if prismatic is None else [bool(p) for p in prismatic]
+        self.joint_tolerances: list[float] | None = None  # (D,), sized at the first state
         self.history: deque[list[float]] = deque()
 
     @classmethod
-    def of(cls, config: SimConfig) -> "Settling":
+    def of(cls, config: SimConfig, prismatic=None) -> "Settling":
+        """The rest check of ``config``'s settle settings; ``prismatic`` (D,) bool marks joints in m."""
         return cls(config.settle_steps, config.settle_tolerance, config.settle_angle_tolerance,
-                   config.settle_joint_tolerance)
+                   config.settle_joint_tolerance, prismatic)
 
     def settled(self, world) -> bool:
         if self.window <= 0:
@@ -120,11 +125,14 @@ class Settling:
         if len(self.history) <= self.window:
             return False
         then = self.history.popleft()
-        tol, jtol = self.tolerance, self.joint_tolerance
+        tol = self.tolerance
+        if self.joint_tolerances is None:
+            prismatic = self.prismatic or [False] * (len(state) - 7)
+            self.joint_tolerances = [tol if p else self.joint_tolerance for p in prismatic]
         dot = abs(sum(a * b for a, b in zip(state[3:7], then[3:7])))
         angle = 2.0 * math.acos(min(1.0, dot))  # the rotation between the two orientations
         return (angle < self.angle_tolerance and all(abs(a - b) < tol for a, b in zip(state[:3], then[:3]))
-                and all(abs(a - b) < jtol for a, b in zip(state[7:], then[7:])))
+                and all(abs(a - b) < jt for a, b, jt in zip(state[7:], then[7:], self.joint_tolerances)))
 
 
 def _reached(p: np.ndarray, p0: np.ndarray, threshold: float) -> bool:
@@ -193,11 +201,12 @@ def run_six_direction(world: "SimWorld | MujocoWorld", wrist_pos: np.ndarray, wr
     contacts = world.contact_count()
 
     magnitude = profile.force_per_mass * world.mass
+    prismatic = hand.prismatic_actuated
     failed_at = None
     early = cfg.stop_on_failure and cfg.stop_at_threshold
     for k, d in enumerate(cfg.directions):
         force = (magnitude * direction_vector(d)).tolist()
-        rest = Settling.of(cfg)
+        rest = Settling.of(cfg, prismatic)
         for n in range(cfg.force_steps):
             steps += world.step(force)
             t += 1

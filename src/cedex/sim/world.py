@@ -89,6 +89,12 @@ class HandAsset:
     def dof(self) -> int:
         return len(self.joint_names)
 
+    @property
+    def prismatic_actuated(self) -> np.ndarray:
+        """(D,) bool: the actuated joints that are prismatic (their positions are in m), in q order."""
+        kind = dict(zip(self.model_joint_names, self.prismatic))
+        return np.array([bool(kind.get(n, False)) for n in self.joint_names], dtype=bool)
+
     def model_joint_values(self, q: np.ndarray) -> np.ndarray:
         """Actuated (..., D) -> every movable URDF joint (..., J)."""
         return np.asarray(q, dtype=np.float64) @ self.coupling_matrix.T + self.coupling_offset
