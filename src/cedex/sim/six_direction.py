@@ -41,6 +41,7 @@ from __future__ import annotations
 import math
 from collections import deque
 from dataclasses import dataclass
+from itertools import repeat
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -106,8 +107,9 @@ class Settling:
         self.window, self.tolerance = window, tolerance
         self.angle_tolerance = tolerance if angle_tolerance is None else angle_tolerance
         self.joint_tolerance = tolerance if joint_tolerance is None else joint_tolerance
-        self.prismatic = None if prismatic is None else [bool(p) for p in prismatic]
-        self.joint_tolerances: list[float] | None = None  # (D,), sized at the first state
+        # (D,) per joint when prismatic is given; else every joint has joint_tolerance
+        self.joint_tolerances = (None if prismatic is None
+                                 else [tolerance if p else self.joint_tolerance for p in prismatic])
         self.history: deque[list[float]] = deque()
 
     @classmethod
@@ -126,13 +128,11 @@ class Settling:
             return False
         then = self.history.popleft()
         tol = self.tolerance
-        if self.joint_tolerances is None:
-            prismatic = self.prismatic or [False] * (len(state) - 7)
-            self.joint_tolerances = [tol if p else self.joint_tolerance for p in prismatic]
+        joint_tols = self.joint_tolerances or repeat(self.joint_tolerance)
         dot = abs(sum(a * b for a, b in zip(state[3:7], then[3:7])))
         angle = 2.0 * math.acos(min(1.0, dot))  # the rotation between the two orientations
         return (angle < self.angle_tolerance and all(abs(a - b) < tol for a, b in zip(state[:3], then[:3]))
-                and all(abs(a - b) < jt for a, b, jt in zip(state[7:], then[7:], self.joint_tolerances)))
+                and all(abs(a - b) < jt for a, b, jt in zip(state[7:], then[7:], joint_tols)))
 
 
 def _reached(p: np.ndarray, p0: np.ndarray, threshold: float) -> bool:

@@ -93,7 +93,7 @@ class HandAsset:
     def prismatic_actuated(self) -> np.ndarray:
         """(D,) bool: the actuated joints that are prismatic (their positions are in m), in q order."""
         kind = dict(zip(self.model_joint_names, self.prismatic))
-        return np.array([bool(kind.get(n, False)) for n in self.joint_names], dtype=bool)
+        return np.array([bool(kind[n]) for n in self.joint_names], dtype=bool)
 
     def model_joint_values(self, q: np.ndarray) -> np.ndarray:
         """Actuated (..., D) -> every movable URDF joint (..., J)."""
