@@ -5,7 +5,8 @@ Input: filtered files whose optimiser kept every candidate (``--set top_k=<n_ini
 ``quality/*``, ``untouched_parts`` included). For each hand it reports how often candidates
 that pass the mapped-part rule (every mapped part within ``selection_contact_distance`` of the
 object) hold and fail with ``no_contact``, against those that do not, and the success of the
-``--top-k`` grasps per map each selection would have kept:
+``--top-k`` grasps per map each selection would have kept (``{rule}_kept_success`` in the reference
+profile, ``{rule}_kept_success_strict`` in the strict one):
 
 - ``energy``: the lowest energies (the paper's rule);
 - ``depth_then_energy``: deeper than ``selection_max_penetration`` last, then the energy;
@@ -97,7 +98,8 @@ def evaluate_file(path: Path, top_k: int, friction: float | None = None, steps: 
                 key = selection_key(energy, without, mp, st).numpy()
                 variants[f"pooled_step{st:g}_max{mp:g}"] = _pooled(key, passes_selection(without, mp).numpy(), g.contact_index, top_k)
     reason = np.array(ff.failure_reason)
-    return {"hand": g.attrs["hand"], "success": ff.success, "no_contact": reason == "no_contact",
+    return {"hand": g.attrs["hand"], "success": ff.success, "success_strict": np.asarray(ff.success_strict, bool),
+            "no_contact": reason == "no_contact",
             "passes": q["untouched_parts"] == 0,
             "kept": {**{n: _kept(k, g.contact_index, top_k) for n, k in keys.items()}, "pooled": pooled, **variants}}
 
@@ -109,7 +111,7 @@ def summarise(files: list[dict]) -> dict:
     out = {}
     for hand, fs in sorted(by.items()):
         cat = lambda k: np.concatenate([f[k] for f in fs])  # noqa: E731
-        s, nc, ok = cat("success"), cat("no_contact"), cat("passes")
+        s, st, nc, ok = cat("success"), cat("success_strict"), cat("no_contact"), cat("passes")
         row = {"candidates": int(len(s)), "pass_rule": int(ok.sum()),
                "success_if_pass": float(s[ok].mean()) if ok.any() else None,
                "success_if_fail": float(s[~ok].mean()) if (~ok).any() else None,
@@ -118,6 +120,7 @@ def summarise(files: list[dict]) -> dict:
         for name in fs[0]["kept"]:
             kept = np.concatenate([f["kept"][name] for f in fs])
             row[f"{name}_kept_success"] = float(s[kept].mean())
+            row[f"{name}_kept_success_strict"] = float(st[kept].mean())
             row[f"{name}_kept_no_contact"] = int(nc[kept].sum())
             row[f"{name}_kept"] = int(kept.sum())
         out[hand] = row
