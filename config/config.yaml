@@ -26,7 +26,7 @@ optimize:
                         # 75.4 % with 8: README, "The workflow")
   top_k: 3              # T grasps kept per map (by the pre-simulation tests, then energy) -> K x T = 12 grasps per hand x
                         # object; on the train objects the third held 88 % (T = 2: 91.7 % kept held, 3: 90.4 %, 4: 88.8 %),
-                        # 1.5 x the held grasps for 1.5 x the physics time and the same optimisation: README, "The workflow"
+                        # 1171 held instead of 795 for 1.5 x the grasps tested and the same optimisation: README, "The workflow"
   selection_friction: 0.3   # the selection's force-closure test with friction 0.3 (OptimizeConfig's default 1.0): on the
                         # train objects 84.4 % held instead of 82.3 % (0.5: 83.8 %): README, "The workflow"
   selection_pool: object    # a map with fewer than top_k candidates that pass (not too deep, in force closure) fills its
