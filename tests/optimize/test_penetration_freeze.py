@@ -72,3 +72,19 @@ def test_ending_the_phase_when_every_grasp_has_stopped_changes_nothing(monkeypat
     assert early.history.shape == full.history.shape == (45, 1)
     assert torch.equal(early.history, full.history) and torch.equal(early.history_min, full.history_min)
     assert torch.equal(early.pos, full.pos) and torch.equal(early.q, full.q) and torch.equal(early.rot, full.rot)
+
+
+def test_a_tolerance_stops_a_grasp_where_the_exact_freeze_passed_it():
+    """``penetration_tolerance``: the grasp takes the steps of the exact freeze (tolerance 0) until its penetration
+    energy is at most the tolerance, then keeps its parameters: the same grasp as the exact freeze cut after that
+    many steps, still a little inside; a tolerance above the starting energy takes no step at all."""
+    exact, gap_exact = _run([(0.0, 0.0, 0.0)], 40, freeze=True)
+    start, _ = _run([(0.0, 0.0, 0.0)], 0, freeze=True)
+    assert float(gap_exact[0]) >= 0.0
+    untouched, _ = _run([(0.0, 0.0, 0.0)], 40, freeze=True, penetration_tolerance=1e3)
+    assert torch.equal(untouched.pos, start.pos) and torch.equal(untouched.q, start.q)
+    # its energy is 0.157 at the start and 0.017 after one step (0 after the second): 0.05 stops it after one
+    loose, gap_loose = _run([(0.0, 0.0, 0.0)], 40, freeze=True, penetration_tolerance=0.05)
+    assert float(gap_loose[0]) < 0.0  # stopped before leaving the ball
+    one, _ = _run([(0.0, 0.0, 0.0)], 1, freeze=True)
+    assert torch.equal(one.pos, loose.pos) and torch.equal(one.q, loose.q) and not torch.equal(exact.pos, loose.pos)

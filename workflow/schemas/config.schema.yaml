@@ -240,6 +240,12 @@ properties:
         description: >-
           a grasp stops moving in the penetration phase once it has no penetration left (its
           penetration energy is 0); the phase ends when every grasp of the batch has stopped
+      penetration_tolerance:
+        type: number
+        minimum: 0
+        description: >-
+          with penetration_freeze, a grasp stops once its penetration energy is at most this
+          (0: once it has no penetration left)
       penetration_probe_points: {$ref: "#/$defs/posint"}
       penetration_probe_candidates:
         $ref: "#/$defs/posint"

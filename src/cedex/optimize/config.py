@@ -51,6 +51,9 @@ class OptimizeConfig:
     # a grasp stops moving once its penetration energy is 0: Adam's steps do not scale with the
     # depth, so a grasp already free of penetration would keep stepping away from the object
     penetration_freeze: bool = False
+    # penetration_freeze: a grasp stops once its penetration energy is at most this (0: none left). The
+    # phase's last grasps creep out of the surface by tiny amounts (README, "Where the time goes")
+    penetration_tolerance: float = 0.0
     penetration_probe_points: int = 512
     penetration_probe_candidates: int = 96  # probe points per grasp tested against the hand (broad phase)
     penetration_lr_scale: float | None = None  # the penetration phase's learning rates / the main ones (None: lr_final_fraction)
@@ -104,6 +107,9 @@ class OptimizeConfig:
             raise InputError(None, "optimize.batch_poses", f"an integer in [1, {MAX_BATCH_POSES}]", self.batch_poses)
         if self.contact_points is not None and not (isinstance(self.contact_points, int) and self.contact_points >= 1):
             raise InputError(None, "optimize.contact_points", "an integer >= 1, or null (every point)", self.contact_points)
+        if not (isinstance(self.penetration_tolerance, (int, float)) and self.penetration_tolerance >= 0):
+            raise InputError(None, "optimize.penetration_tolerance", "a number >= 0 (0: a grasp stops with no penetration left)",
+                             self.penetration_tolerance)
         if self.top_k > self.n_init:
             raise InputError(None, "optimize.top_k", f"at most n_init ({self.n_init})", self.top_k)
 

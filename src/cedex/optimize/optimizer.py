@@ -270,8 +270,9 @@ def _penetration_step(model: HandModel, energy, params, probe: torch.Tensor | No
 
 def _frozen_penetration_phase(model: HandModel, energy, params, opt: Adam, probe: torch.Tensor | None,
                               cfg: OptimizeConfig, iterations: int, record) -> None:
-    """``penetration_freeze``: each grasp steps until its penetration energy is 0, then keeps its
-    parameters (it has stopped for good: its energy depends on its own parameters only).
+    """``penetration_freeze``: each grasp steps until its penetration energy is at most
+    ``penetration_tolerance`` (0: none left), then keeps its parameters (it has stopped for good: its
+    energy depends on its own parameters only).
 
     Every FREEZE_CHECK steps (one host sync) the grasps that have stopped leave the batch: the
     rest go on as a smaller batch, with their rows of the energy (``energy.rows``) and of Adam's
@@ -287,7 +288,7 @@ def _frozen_penetration_phase(model: HandModel, energy, params, opt: Adam, probe
         e_pen, e_rec = _penetration_step(model, sub_energy, sub, sub_probe, cfg)
         recorded = e_rec.clone() if recorded is None else recorded.index_copy(0, rows, e_rec)
         record(recorded)
-        moving = e_pen > 0  # (B',) a grasp free of penetration keeps its parameters
+        moving = e_pen > cfg.penetration_tolerance  # (B',) a grasp free of penetration keeps its parameters
         before = [p.detach().clone() for p in sub]
         opt.step()
         with torch.no_grad():
