@@ -288,7 +288,7 @@ def _frozen_penetration_phase(model: HandModel, energy, params, opt: Adam, probe
         e_pen, e_rec = _penetration_step(model, sub_energy, sub, sub_probe, cfg)
         recorded = e_rec.clone() if recorded is None else recorded.index_copy(0, rows, e_rec)
         record(recorded)
-        moving = e_pen > cfg.penetration_tolerance  # (B',) a grasp free of penetration keeps its parameters
+        moving = e_pen > cfg.penetration_tolerance  # (B',) a grasp within the tolerance keeps its parameters
         before = [p.detach().clone() for p in sub]
         opt.step()
         with torch.no_grad():
