@@ -81,6 +81,31 @@ def test_shipped_paper_config_is_an_overlay_with_its_own_results():
     assert set(cfg["paper"]) <= {"split", "objects", "ablation_hands", "settings", "overrides", "timing"}
 
 
+def test_shipped_default_tables_config_runs_the_default_runs_method():
+    """config/paper_default.yaml over config/config.yaml: Table I's two settings on the default run's test
+    objects and hands, its `default` setting exactly the run's optimize section (so that row is the run's
+    method) and its `paper` setting the same section with the paper's selection only."""
+    import csv
+
+    from cedex.settings import run_stage_settings
+
+    base = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
+    overlay = yaml.safe_load((REPO / "config" / "paper_default.yaml").read_text())
+    assert set(overlay) == {"paper"}  # the run's results folder, hands and sizes
+    cfg = {**base, **overlay}
+    with open(REPO / base["objects"], newline="") as f:
+        splits = {r["object_id"]: r["split"] for r in csv.DictReader(f, delimiter="\t")}
+    plan = paper_plan(cfg, splits)
+    assert plan.settings == ("default", "paper") and plan.timing_hands == ()
+    assert plan.objects == tuple(sorted(o for o, s in splits.items() if s == "test")) and len(plan.objects) == 7
+    assert plan.hands_of("default") == tuple(base["hands"])
+    run = run_stage_settings(dict(base), "optimize")["optimize"]
+    assert plan.optimize_settings(cfg, "default")["optimize"] == run
+    paper = plan.optimize_settings(cfg, "paper")["optimize"]
+    assert {k: v for k, v in paper.items() if run.get(k) != v} == {"alignment": "aligned", "physics_losses": "all",
+                                                                   "selection": "energy"}
+
+
 def test_no_test_objects_and_no_paper_section_is_no_tables():
     """A run whose list has no test objects still builds its DAG (`all`); its plan has no setting."""
     plan = paper_plan({"hands": ["allegro"]}, {"cube_m": "train"})
