@@ -38,12 +38,13 @@ optimize:
                         # on the 21 train objects 68.8 % instead of 65.6 % held, at 200 instead of 100 iterations
                         # and fewer job-seconds: README, "The workflow")
   penetration_iterations: 120   # the penetration phase (30 before, OptimizeConfig's default), each grasp stopping at the
-  penetration_freeze: true      # first step it has no penetration left: on the 21 train objects 89.1 -> 91.5 % held
-                                # (Allegro 85.7 -> 91.7, Shadow 91.1 -> 94.6; 120 steps unfrozen 89.7 %, Robotiq-3F
+  penetration_freeze: true      # first step it has no penetration left (below: or at most a tolerance); on the 21 train
+                                # objects at T = 2 89.1 -> 91.5 % held (Allegro 85.7 -> 91.7, Shadow 91.1 -> 94.6; 120 steps unfrozen 89.7 %, Robotiq-3F
                                 # 86.9 -> 79.2 %): README, "The workflow"
-  penetration_tolerance: 0.001  # m: a frozen grasp stops once its penetration energy is at most this (OptimizeConfig's
-                                # default 0: none left); on the 21 train objects 90.4 -> 91.5 % held (Robotiq-3F 84.9 ->
-                                # 90.5 %), the optimize stage 1651 -> 1414 job-s: README, "The workflow"
+  penetration_tolerance: 0.001  # a frozen grasp stops once its penetration energy (depths in m summed) is at most this
+                                # (OptimizeConfig's default 0: none left); on the 21 train objects at T = 3 90.4 -> 91.5 %
+                                # held (Robotiq-3F 84.9 -> 90.5 %); the whole run's optimize 1651 -> 1414 job-s:
+                                # README, "The workflow"
 sim:                    # the physics test: the reference protocol (src/cedex/sim/protocol.py), in pybullet
                         # (the reference) and MuJoCo (engines: [pybullet, mujoco], the default); pybullet's six-direction test
                         # alone took 886 instead of 1328 filter job-s and 19.0 instead of 22.1 min in the default run;
