@@ -239,7 +239,8 @@ properties:
         type: boolean
         description: >-
           a grasp stops moving in the penetration phase once it has no penetration left (its
-          penetration energy is 0); the phase ends when every grasp of the batch has stopped
+          penetration energy is 0, or at most penetration_tolerance); the phase ends when every
+          grasp of the batch has stopped
       penetration_tolerance:
         type: number
         minimum: 0

@@ -48,8 +48,8 @@ class OptimizeConfig:
     batch_poses: int = 64
     iterations: int = 200
     penetration_iterations: int = 30
-    # a grasp stops moving once its penetration energy is 0: Adam's steps do not scale with the
-    # depth, so a grasp already free of penetration would keep stepping away from the object
+    # a grasp stops moving once its penetration energy is 0 (at most penetration_tolerance): Adam's steps
+    # do not scale with the depth, so a grasp already free of penetration would keep stepping away from the object
     penetration_freeze: bool = False
     # penetration_freeze: a grasp stops once its penetration energy is at most this (0: none left). The
     # phase's last grasps creep out of the surface by tiny amounts (README, "Where the time goes")
