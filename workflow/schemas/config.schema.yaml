@@ -247,6 +247,18 @@ properties:
         description: >-
           with penetration_freeze, a grasp stops once its penetration energy is at most this
           (0: once it has no penetration left)
+      prune_at:
+        type: [integer, "null"]
+        minimum: 1
+        description: >-
+          successive halving: after this many main-phase steps each contact map goes on optimising
+          only its prune_keep lowest-energy grasps (the others keep their parameters and still face
+          the selection); null: every grasp runs every step
+      prune_keep:
+        type: [integer, "null"]
+        minimum: 1
+        description: >-
+          with prune_at, the grasps of each contact map that go on (at least top_k, at most n_init)
       penetration_probe_points: {$ref: "#/$defs/posint"}
       penetration_probe_candidates:
         $ref: "#/$defs/posint"

@@ -58,8 +58,10 @@ def _inertial_xml(link: Link, density: float, at_origin: bool = False) -> str:
     )
 
 
-def export_tree_urdf(tree: KinematicTree, out_dir: str | Path, name: str, density: float = 1000.0) -> Path:
-    """Write ``out_dir/name.urdf`` and its meshes under ``out_dir/name_meshes/``."""
+def export_tree_urdf(tree: KinematicTree, out_dir: str | Path, name: str, density: float = 1000.0,
+                     native_capsules: bool = False) -> Path:
+    """Write ``out_dir/name.urdf`` and its meshes under ``out_dir/name_meshes/``; ``native_capsules``: collision
+    capsules as ``<capsule>`` (:func:`~cedex.hands.tree.tree_to_urdf`)."""
     out_dir = Path(out_dir)
     mesh_dir = out_dir / f"{name}_meshes"
     mesh_dir.mkdir(parents=True, exist_ok=True)
@@ -90,6 +92,7 @@ def export_tree_urdf(tree: KinematicTree, out_dir: str | Path, name: str, densit
         out_tree,
         mesh_name=lambda g: g.mesh_file,
         inertial=lambda n: _inertial_xml(tree.links[n], density, at_origin=(n == root)),
+        native_capsules=native_capsules,
     )
     target = out_dir / f"{name}.urdf"
     with atomic_path(target) as tmp:

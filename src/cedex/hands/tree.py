@@ -242,7 +242,13 @@ def _geometry_xml(g: Geometry, mesh_name: Callable[[Geometry], str] | None) -> l
     raise ValueError(g.kind)
 
 
-def _shape_elements(g: Geometry, tag: str, mesh_name, name: str) -> list[str]:
+def _shape_elements(g: Geometry, tag: str, mesh_name, name: str, native_capsules: bool = False) -> list[str]:
+    """``native_capsules``: a capsule as one ``<capsule>`` (pybullet's and MuJoCo's extension), else a cylinder and
+    two spheres (standard URDF)."""
+    if g.kind == "capsule" and native_capsules:
+        r, length = g.size
+        return [f'<{tag} name="{name}">{origin_xml(g.origin)}<geometry><capsule radius="{r:.10g}" '
+                f'length="{length:.10g}"/></geometry></{tag}>']
     if g.kind == "capsule":
         r, length = g.size
         parts = [(np.eye(4), f'<cylinder radius="{r:.10g}" length="{length:.10g}"/>')]
@@ -267,10 +273,13 @@ def tree_to_urdf(
     mesh_name: Callable[[Geometry], str] | None = None,
     inertial: Callable[[str], str] | None = None,
     collision_of: Callable[[Link], list[Geometry]] | None = None,
+    native_capsules: bool = False,
 ) -> str:
     """Write the tree as URDF text.
 
     ``geometry=False`` writes bare links (what pytorch-kinematics needs for FK);
+    ``native_capsules`` writes collision capsules as ``<capsule>`` (the simulators' URDFs), not a cylinder and
+    two spheres;
     ``mesh_name`` maps a mesh geometry to the file name written; ``inertial``
     gives each link's ``<inertial>`` element; ``collision_of`` overrides the
     collision shapes written for a link.
@@ -286,7 +295,8 @@ def tree_to_urdf(
             shapes = collision_of(link) if collision_of is not None else link.collision
             for i, g in enumerate(shapes):
                 out.extend(
-                    "    " + e for e in _shape_elements(g, "collision", mesh_name, f"{link.name}_collision{i}")
+                    "    " + e for e in _shape_elements(g, "collision", mesh_name, f"{link.name}_collision{i}",
+                                                   native_capsules)
                 )
         out.append("  </link>")
     for j in tree.joints:

@@ -54,6 +54,11 @@ class OptimizeConfig:
     # penetration_freeze: a grasp stops once its penetration energy is at most this (0: none left). The
     # phase's last grasps creep out of the surface by tiny amounts (README, "Where the time goes")
     penetration_tolerance: float = 0.0
+    # successive halving: after prune_at main-phase steps each contact map keeps optimising only its
+    # prune_keep lowest-energy grasps (the others keep their parameters and still face the selection);
+    # None: every grasp runs every step
+    prune_at: int | None = None
+    prune_keep: int | None = None
     penetration_probe_points: int = 512
     penetration_probe_candidates: int = 96  # probe points per grasp tested against the hand (broad phase)
     penetration_lr_scale: float | None = None  # the penetration phase's learning rates / the main ones (None: lr_final_fraction)
@@ -110,6 +115,18 @@ class OptimizeConfig:
         if not (isinstance(self.penetration_tolerance, (int, float)) and self.penetration_tolerance >= 0):
             raise InputError(None, "optimize.penetration_tolerance", "a number >= 0 (0: a grasp stops with no penetration left)",
                              self.penetration_tolerance)
+        if (self.prune_at is None) != (self.prune_keep is None):
+            raise InputError(None, "optimize.prune_at" if self.prune_at is None else "optimize.prune_keep",
+                             "set together with " + ("prune_keep" if self.prune_at is None else "prune_at"), None)
+        if self.prune_at is not None:
+            if not (isinstance(self.prune_at, int) and not isinstance(self.prune_at, bool)
+                    and 1 <= self.prune_at < self.iterations):
+                raise InputError(None, "optimize.prune_at", f"an integer in [1, iterations) = [1, {self.iterations})",
+                                 self.prune_at)
+            if not (isinstance(self.prune_keep, int) and not isinstance(self.prune_keep, bool)
+                    and self.top_k <= self.prune_keep <= self.n_init):
+                raise InputError(None, "optimize.prune_keep", f"an integer in [top_k, n_init] = [{self.top_k}, {self.n_init}]",
+                                 self.prune_keep)
         if self.top_k > self.n_init:
             raise InputError(None, "optimize.top_k", f"at most n_init ({self.n_init})", self.top_k)
 

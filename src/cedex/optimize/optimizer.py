@@ -183,7 +183,9 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     ``terms(pos, rot6, q) -> (dict of (B,), object SDF at those points (B, P))``,
     ``terms_at(pose, d, q, srf_value=None) -> dict`` (the same at a computed pose) and
     ``total(terms) -> (B,)``. The B grasps form ``groups`` equal groups (contact maps)
-    for the energy curves. The loop has no host sync and no Python loop over grasps.
+    for the energy curves (and, with ``prune_at``, the groups that each keep their ``prune_keep``
+    lowest-energy grasps after that many main-phase steps; the rest keep that step's parameters and
+    energy). The loop has no host sync and no Python loop over grasps.
     """
     ta = model.tensor_args
     pos = ta.tensor(pos0).clone().requires_grad_(True)
@@ -205,39 +207,61 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         if bar is not None:
             bar.update(1)
 
-    def project():
-        with torch.no_grad():
-            q.copy_(model.clamp(q))
-
-    # main phase: the full energy, cosine-decayed learning rates
+    # main phase: the full energy, cosine-decayed learning rates; at step prune_at each map keeps its
+    # prune_keep lowest-energy grasps (the others keep their parameters from there on)
+    B = pos.shape[0]
     opt = _adam(params, cfg)
+    rows = None  # (B',) ascending: the grasps still optimised after the prune (None: every grasp)
+    sub, sub_energy = params, energy
+    recorded = None  # (B,) every grasp's energy at its latest step
     for i in range(cfg.iterations):
+        if i == cfg.prune_at and cfg.prune_keep < B // groups:
+            if not hasattr(energy, "rows"):
+                raise ValueError("optimize.prune_at needs an energy that can select rows (energy.rows)")
+            rows = prune_rows(recorded, groups, cfg.prune_keep)
+            sub = tuple(p.detach().index_select(0, rows).requires_grad_(True) for p in params)
+            opt = opt.rows(rows, list(sub))
+            sub_energy = energy.rows(rows, B)
         opt.set_factor(cosine_factor(cfg, i))
-        t, _ = energy.terms(pos, rot6, q)
-        e = energy.total(t)
+        t, _ = sub_energy.terms(*sub)
+        e = sub_energy.total(t)
         opt.zero_grad()
         e.sum().backward()
         opt.step()
-        project()
-        record(e)
+        with torch.no_grad():
+            sub[2].copy_(model.clamp(sub[2]))
+        recorded = e.detach() if rows is None else recorded.index_copy(0, rows, e.detach())
+        record(recorded)
 
     # penetration phase, the active losses' terms: hand points in the object, object points in the
     # hand (a farthest-point subset: edges and corners that poke between hand points), self-collision.
-    # One pose per step: the full energy of that pose is only recorded (no graph).
+    # One pose per step: the full energy of that pose is only recorded (no graph). Pruned grasps take no part.
     probe = None
     if pen_iterations and "erf" in cfg.active_physics:
         probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
+        if rows is not None and probe.dim() == 3:
+            probe = probe.index_select(0, rows)
+    record_sub = record
+    if rows is not None:
+        before = recorded
+
+        def record_sub(e_sub: torch.Tensor) -> None:
+            record(before.index_copy(0, rows, e_sub))
+
     scale = cfg.lr_final_fraction if cfg.penetration_lr_scale is None else cfg.penetration_lr_scale
-    opt = _adam(params, cfg, scale=scale)
+    opt = _adam(list(sub), cfg, scale=scale)
     if cfg.penetration_freeze:
-        _frozen_penetration_phase(model, energy, params, opt, probe, cfg, pen_iterations, record)
+        _frozen_penetration_phase(model, sub_energy, sub, opt, probe, cfg, pen_iterations, record_sub)
     else:
         for _ in range(pen_iterations):
             opt.zero_grad()
-            _, e_rec = _penetration_step(model, energy, params, probe, cfg)
-            record(e_rec)
+            _, e_rec = _penetration_step(model, sub_energy, sub, probe, cfg)
+            record_sub(e_rec)
             opt.step()
-            project()
+            with torch.no_grad():
+                sub[2].copy_(model.clamp(sub[2]))
+    if rows is not None:
+        _write_rows(params, sub, rows)
     if bar is not None:
         bar.close()
 
@@ -249,6 +273,15 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
         pos.detach(), rot6d_to_matrix(rot6.detach()), q.detach(), {k: v.detach() for k, v in t.items()}, e.detach(),
         torch.stack(history) if history else empty, torch.stack(history_min) if history_min else empty,
     )
+
+
+def prune_rows(energy: torch.Tensor, groups: int, keep: int) -> torch.Tensor:
+    """The rows (G x keep,) ascending of the ``keep`` lowest-energy grasps of each of ``groups`` equal,
+    consecutive groups of ``energy`` (B,); ties go to the lower row."""
+    ek = energy.reshape(groups, -1)
+    best = torch.argsort(ek, dim=1, stable=True)[:, :keep]  # (G, keep)
+    offset = torch.arange(groups, device=energy.device)[:, None] * ek.shape[1]
+    return (best + offset).reshape(-1).sort().values
 
 
 def _penetration_step(model: HandModel, energy, params, probe: torch.Tensor | None, cfg: OptimizeConfig

@@ -11,6 +11,14 @@ shapeless stub root, the chain's first joint carrying the fixed transform from
 the wrist). The link frames are the model's, as with
 :func:`cedex.hands.export.export_tree_urdf`; the simulator fixes every body's
 base at the wrist pose and lets no two hand bodies collide.
+
+A capsule collides as one ``<capsule radius length>`` element (pybullet's and MuJoCo's URDF readers
+both take it; ``length`` is the distance between the two sphere centres, as in the model), the
+model's shape exactly. Standard URDF has no capsule, so the published URDF
+(:func:`cedex.hands.export.export_urdf`) writes a cylinder and two spheres, which pybullet loads as
+three shapes, the cylinder a 64-vertex hull (within 0.05 mm of it at a 1 cm radius): on Shadow's
+train grasps of the default run the one capsule made pybullet's test about a third faster and
+MuJoCo's about a fifth (docs/physics_engines.md, "One capsule, not three shapes").
 """
 
 from __future__ import annotations
@@ -55,10 +63,11 @@ def split_tree(tree: KinematicTree) -> list[KinematicTree]:
 
 
 def export_sim_urdfs(tree: KinematicTree, out_dir: str | Path, name: str, split: bool = True) -> list[Path]:
-    """Write the URDF(s) the simulator loads: [whole hand], or [palm group, chain 1, ...]."""
+    """Write the URDF(s) the simulator loads: [whole hand], or [palm group, chain 1, ...]. A capsule collision
+    shape is written as one ``<capsule>`` (see the module's docstring)."""
     from ..hands.export import export_tree_urdf
 
     out_dir = Path(out_dir)
     if not split:
-        return [export_tree_urdf(tree, out_dir, name)]
-    return [export_tree_urdf(t, out_dir, t.name) for t in split_tree(tree)]
+        return [export_tree_urdf(tree, out_dir, name, native_capsules=True)]
+    return [export_tree_urdf(t, out_dir, t.name, native_capsules=True) for t in split_tree(tree)]
