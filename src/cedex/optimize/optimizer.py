@@ -200,6 +200,10 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
 
         bar = tqdm(total=cfg.iterations + pen_iterations, desc=desc, unit="it", leave=False)
 
+    def project(q_rows: torch.Tensor):
+        with torch.no_grad():
+            q_rows.copy_(model.clamp(q_rows))
+
     def record(e: torch.Tensor):
         ek = e.detach().reshape(groups, -1)
         history.append(ek.mean(1))
@@ -219,17 +223,14 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
             if not hasattr(energy, "rows"):
                 raise ValueError("optimize.prune_at needs an energy that can select rows (energy.rows)")
             rows = prune_rows(recorded, groups, cfg.prune_keep)
-            sub = tuple(p.detach().index_select(0, rows).requires_grad_(True) for p in params)
-            opt = opt.rows(rows, list(sub))
-            sub_energy = energy.rows(rows, B)
+            sub, opt, sub_energy = _batch_rows(params, rows, opt, rows, energy)
         opt.set_factor(cosine_factor(cfg, i))
         t, _ = sub_energy.terms(*sub)
         e = sub_energy.total(t)
         opt.zero_grad()
         e.sum().backward()
         opt.step()
-        with torch.no_grad():
-            sub[2].copy_(model.clamp(sub[2]))
+        project(sub[2])
         recorded = e.detach() if rows is None else recorded.index_copy(0, rows, e.detach())
         record(recorded)
 
@@ -239,8 +240,8 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
     probe = None
     if pen_iterations and "erf" in cfg.active_physics:
         probe = penetration_probe(model, object_points, cfg.penetration_probe_points, object_of_pose)
-        if rows is not None and probe.dim() == 3:
-            probe = probe.index_select(0, rows)
+        if rows is not None:
+            probe = _probe_rows(probe, rows)
     record_sub = record
     if rows is not None:
         before = recorded
@@ -258,8 +259,7 @@ def descend(model: HandModel, energy, pos0: torch.Tensor, rot0: torch.Tensor, q0
             _, e_rec = _penetration_step(model, sub_energy, sub, probe, cfg)
             record_sub(e_rec)
             opt.step()
-            with torch.no_grad():
-                sub[2].copy_(model.clamp(sub[2]))
+            project(sub[2])
     if rows is not None:
         _write_rows(params, sub, rows)
     if bar is not None:
@@ -339,11 +339,21 @@ def _frozen_penetration_phase(model: HandModel, energy, params, opt: Adam, probe
             continue
         _write_rows(full, sub, rows)
         rows = rows.index_select(0, keep)
-        sub = tuple(p.detach().index_select(0, rows).requires_grad_(True) for p in full)
-        opt = opt.rows(keep, list(sub))
-        sub_energy = energy.rows(rows, full[0].shape[0])
-        sub_probe = probe if probe is None or probe.dim() == 2 else probe.index_select(0, rows)
+        sub, opt, sub_energy = _batch_rows(full, rows, opt, keep, energy)
+        sub_probe = _probe_rows(probe, rows)
     _write_rows(full, sub, rows)
+
+
+def _batch_rows(full, rows: torch.Tensor, opt: Adam, opt_rows: torch.Tensor, energy):
+    """The grasps ``rows`` (B',) ascending of the batch ``full`` (pos, rot6, q) as a smaller batch: their
+    parameters (new leaf tensors), Adam on them with rows ``opt_rows`` of ``opt``'s state, and their energy."""
+    sub = tuple(p.detach().index_select(0, rows).requires_grad_(True) for p in full)
+    return sub, opt.rows(opt_rows, list(sub)), energy.rows(rows, full[0].shape[0])
+
+
+def _probe_rows(probe: torch.Tensor | None, rows: torch.Tensor) -> torch.Tensor | None:
+    """The penetration probe of grasps ``rows``: a shared (n, 3) probe as it is, a per-grasp (B, n', 3) one's rows."""
+    return probe if probe is None or probe.dim() == 2 else probe.index_select(0, rows)
 
 
 def _write_rows(full, sub, rows: torch.Tensor) -> None:
