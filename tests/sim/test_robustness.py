@@ -90,18 +90,24 @@ def _holds(case, config, force_per_mass: float) -> bool:
 
 
 def test_pinch_at_its_friction_limit_is_less_robust(pinch_cases):
-    """A marginal grasp: the reference force raised to just below the largest the pinch holds (found by
-    bisection, 3 % apart). Heavier by 20 %, the force (a fraction of the mass) exceeds it: perturbations fail and
-    the label drops below the robust pinch's 1.0."""
+    """A marginal grasp: the reference force raised to just below a force the pinch does not hold (found by
+    bisection, 3 % apart) and 20 % below one it does not hold either. Heavier by 20 %, the force (a fraction of the
+    mass) exceeds it: perturbations fail and the label drops below the robust pinch's 1.0. Holding is not monotone
+    in the force near the friction limit (LEAP's pinch, its capsules one shape each, holds at 1.2 x a force it does not hold at 1.03 x
+    a held one), so where 20 % more still holds the search goes on above that."""
     case = pinch_cases(PINCH_HANDS[0])
     cfg = SimConfig()
     lo, hi = cfg.reference.force_per_mass, 1e5
     assert _holds(case, cfg, lo) and not _holds(case, cfg, hi)
-    while hi / lo > 1.03:
-        mid = float(np.sqrt(lo * hi))
-        lo, hi = (mid, hi) if _holds(case, cfg, mid) else (lo, mid)
+    while True:
+        while hi / lo > 1.03:
+            mid = float(np.sqrt(lo * hi))
+            lo, hi = (mid, hi) if _holds(case, cfg, mid) else (lo, mid)
+        if not _holds(case, cfg, 1.2 * lo):
+            break
+        lo, hi = 1.2 * lo, 1e5  # held 20 % above the boundary found: the next one lies above it
     marginal = cfg.with_(reference=replace(cfg.reference, force_per_mass=lo))
-    assert not _holds(case, cfg, 1.2 * lo) and _holds(case, cfg, 0.8 * lo)  # 20 % heavier fails, lighter holds
+    assert _holds(case, cfg, 0.8 * lo)  # lighter holds (20 % heavier fails: the search's end)
     r = _label(case, marginal)
     assert 0.0 <= r[0] < 1.0, r
     assert _label(case, marginal, replace(ROBUST, mass_change=0.0, wrist_shift=0.0))[0] == 1.0  # unperturbed: holds
