@@ -1,4 +1,4 @@
-# The embedded default run: `snakemake --cores 2 all` (about 21 minutes on a 2-core laptop CPU: README, "The workflow").
+# The embedded default run: `snakemake --cores 2 all` (about 21-24 minutes on a 2-core laptop CPU: README, "The workflow").
 # Every key is checked against workflow/schemas/config.schema.yaml.
 seed: 0
 device: cpu          # cuda: optimize (and the CVAE stages) run on the GPU and ask Snakemake for one
