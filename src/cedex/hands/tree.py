@@ -228,7 +228,9 @@ def origin_xml(t: np.ndarray) -> str:
 
 
 def _geometry_xml(g: Geometry, mesh_name: Callable[[Geometry], str] | None) -> list[str]:
-    """URDF ``<geometry>`` bodies for one shape (a capsule becomes a cylinder and two spheres)."""
+    """URDF ``<geometry>`` bodies for one shape (a capsule as ``<capsule>``: see :func:`_shape_elements`)."""
+    if g.kind == "capsule":
+        return [f'<capsule radius="{g.size[0]:.10g}" length="{g.size[1]:.10g}"/>']
     if g.kind == "box":
         return [f'<box size="{_fmt(g.size)}"/>']
     if g.kind == "sphere":
@@ -245,11 +247,7 @@ def _geometry_xml(g: Geometry, mesh_name: Callable[[Geometry], str] | None) -> l
 def _shape_elements(g: Geometry, tag: str, mesh_name, name: str, native_capsules: bool = False) -> list[str]:
     """``native_capsules``: a capsule as one ``<capsule>`` (pybullet's and MuJoCo's extension), else a cylinder and
     two spheres (standard URDF)."""
-    if g.kind == "capsule" and native_capsules:
-        r, length = g.size
-        return [f'<{tag} name="{name}">{origin_xml(g.origin)}<geometry><capsule radius="{r:.10g}" '
-                f'length="{length:.10g}"/></geometry></{tag}>']
-    if g.kind == "capsule":
+    if g.kind == "capsule" and not native_capsules:
         r, length = g.size
         parts = [(np.eye(4), f'<cylinder radius="{r:.10g}" length="{length:.10g}"/>')]
         for s in (-1.0, 1.0):
